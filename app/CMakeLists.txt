@@ -1,0 +1,23 @@
+# Thin mains. The subcommands live in app/commands/ (one file each) and only
+# glue the layers together: parse flags, call core/maps/render, print.
+add_library(facet_commands STATIC
+  commands/cli_common.cpp
+  commands/export_command.cpp
+  commands/info_command.cpp
+  $<$<BOOL:${FACET_BUILD_GUI}>:commands/render_command.cpp>
+)
+target_link_libraries(facet_commands PUBLIC facet_core facet_maps CLI11::CLI11
+  PRIVATE nlohmann_json::nlohmann_json)
+if(FACET_BUILD_GUI)
+  target_link_libraries(facet_commands PUBLIC facet_render)
+  target_compile_definitions(facet_commands PUBLIC FACET_HAVE_RENDER=1)
+endif()
+target_compile_options(facet_commands PRIVATE ${FACET_WARNINGS})
+
+add_executable(facet facet_main.cpp)
+target_link_libraries(facet PRIVATE facet_commands)
+
+if(FACET_BUILD_GUI)
+  #add_executable(facet-studio facet_studio_main.cpp)
+  #target_link_libraries(facet-studio PRIVATE facet_ui)
+endif()

@@ -1,0 +1,87 @@
+#include "app/commands/cli_common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+
+#include "core/error.h"
+#ifdef FACET_HAVE_RENDER
+#include "render/gl_context.h"
+#endif
+
+namespace facet::cli {
+
+void addRecordingFlags(CLI::App& cmd, RecordingOptions& opts, std::string& calibration_path) {
+  cmd.add_option("--format", opts.format, "Recording format: auto, tum, 7scenes, icl, pair")
+      ->default_val("auto");
+  cmd.add_option("--calibration", calibration_path,
+                 "Calibration JSON applied over the recording's own intrinsics (e.g. "
+                 "assets/calibration/7scenes-kinect.json registers 7-Scenes colour onto depth)");
+  cmd.add_option("--depth-units-per-m", opts.depth_units_per_m,
+                 "Raw depth value per metre (1000 = mm, 5000 = TUM); overrides the format's")
+      ->check(CLI::PositiveNumber);
+}
+
+std::unique_ptr<Recording> openFromFlags(const std::string& path, RecordingOptions opts,
+                                         const std::string& calibration_path) {
+  if (!calibration_path.empty()) opts.calibration_file = calibration_path;
+  return openRecording(path, opts);
+}
+
+ProgressBar::ProgressBar(std::string label) : label_(std::move(label)), enabled_(isatty(STDERR_FILENO)) {}
+
+ProgressBar::~ProgressBar() {
+  if (enabled_ && last_permille_ >= 0) std::fprintf(stderr, "\r\033[K");
+}
+
+void ProgressBar::update(size_t done, size_t total) {
+  if (!enabled_ || total == 0) return;
+  const int permille = int(1000 * done / total);
+  if (permille == last_permille_) return;
+  last_permille_ = permille;
+  const int width = 30, filled = width * permille / 1000;
+  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% %zu/%zu", label_.c_str(), filled,
+               "##############################", width - filled, "", permille / 10, done, total);
+  std::fflush(stderr);
+}
+
+namespace {
+int g_exit_code = kExitOk;
+}
+void setExitCode(int code) { g_exit_code = code; }
+int exitCode() { return g_exit_code; }
+
+#ifndef FACET_HAVE_RENDER
+void addRenderCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("render", "Render a frame (unavailable: built with FACET_BUILD_GUI=OFF)");
+  cmd->allow_extras();
+  cmd->callback([] {
+    std::cerr << "facet: render is not in this build (configure with -DFACET_BUILD_GUI=ON)\n";
+    setExitCode(kExitUnavailable);
+  });
+}
+#endif
+
+int runGuarded(const std::function<void()>& body) {
+  try {
+    body();
+    return kExitOk;
+  } catch (const InputError& e) {
+    std::cerr << "facet: " << e.what() << "\n";
+    return kExitBadInput;
+#ifdef FACET_HAVE_RENDER
+  } catch (const render::RenderUnavailable& e) {
+    std::cerr << "facet: rendering unavailable: " << e.what() << "\n";
+    return kExitUnavailable;
+#endif
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "facet: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "facet: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+}
+
+}  // namespace facet::cli

@@ -1,0 +1,44 @@
+// Pieces every `facet` subcommand shares: the recording flags, the progress
+// bar, and the mapping from exceptions to one message and an exit code.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/recording.h"
+
+namespace facet::cli {
+
+// --format, --calibration, --depth-units-per-m on `cmd`, filling `opts`.
+void addRecordingFlags(CLI::App& cmd, RecordingOptions& opts, std::string& calibration_path);
+std::unique_ptr<Recording> openFromFlags(const std::string& path, RecordingOptions opts,
+                                         const std::string& calibration_path);
+
+// A progress bar on stderr, drawn only when stderr is a terminal.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label);
+  ~ProgressBar();
+  void update(size_t done, size_t total);
+
+ private:
+  std::string label_;
+  bool enabled_;
+  int last_permille_ = -1;
+};
+
+// Runs `body`, printing "facet: <message>" and returning the exit code of
+// core/error.h for any exception.
+int runGuarded(const std::function<void()>& body);
+// The exit code the subcommand that ran set (subcommands run inside parse()).
+void setExitCode(int code);
+int exitCode();
+
+// Subcommand registration (one file each).
+void addInfoCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
+void addExportCommand(CLI::App& app);
+
+}  // namespace facet::cli

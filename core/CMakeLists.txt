@@ -1,0 +1,20 @@
+# facet_core: the recognition core. Links Eigen, OpenCV and nlohmann_json
+# only; no GL, ImGui, GLFW, SQLite or glTF may appear here (CI greps for it).
+add_library(facet_core
+  camera.cpp
+  image_io.cpp
+  point_cloud.cpp
+  recording.cpp
+  recording_7scenes.cpp
+  recording_icl.cpp
+  recording_pair.cpp
+  recording_stats.cpp
+  recording_tum.cpp
+  text_formats.cpp
+  text_parse.cpp
+)
+target_include_directories(facet_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(facet_core
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs
+  PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})

@@ -53,7 +53,7 @@ if(FACET_BUILD_GUI)
   pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
   pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
   add_subdirectory(render)
-  # add_subdirectory(ui)
+  add_subdirectory(ui)
 endif()
 
 add_subdirectory(app)

@@ -4,6 +4,7 @@ add_library(facet_commands STATIC
   commands/cli_common.cpp
   commands/export_command.cpp
   commands/info_command.cpp
+  commands/params_command.cpp
   $<$<BOOL:${FACET_BUILD_GUI}>:commands/render_command.cpp>
 )
 target_link_libraries(facet_commands PUBLIC facet_core facet_maps CLI11::CLI11
@@ -18,6 +19,6 @@ add_executable(facet facet_main.cpp)
 target_link_libraries(facet PRIVATE facet_commands)
 
 if(FACET_BUILD_GUI)
-  #add_executable(facet-studio facet_studio_main.cpp)
-  #target_link_libraries(facet-studio PRIVATE facet_ui)
+  add_executable(facet-studio facet_studio_main.cpp)
+  target_link_libraries(facet-studio PRIVATE facet_ui)
 endif()

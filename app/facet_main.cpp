@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   facet::cli::addInfoCommand(app);
   facet::cli::addRenderCommand(app);
   facet::cli::addExportCommand(app);
+  facet::cli::addParamsCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,1 +1,132 @@
-int main(){return 0;}
+// `facet-studio`: the desktop GUI. Parses the command line, opens the
+// recording given on it into the studio model and runs the studio
+// (ui/studio_app.h). A recording that cannot be opened is not fatal: the
+// error is shown in the recording panel (and printed), and the user can
+// type another path.
+#include <malloc.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <regex>
+
+#include "core/error.h"
+#include "render/gl_context.h"
+#include "ui/studio_app.h"
+#include "ui/studio_model.h"
+
+namespace {
+
+// "1280x800" -> width, height; false when malformed.
+bool parseSize(const std::string& text, int* width, int* height) {
+  static const std::regex re(R"(^\s*(\d{2,5})\s*[xX]\s*(\d{2,5})\s*$)");
+  std::smatch m;
+  if (!std::regex_match(text, m, re)) return false;
+  *width = std::stoi(m[1]);
+  *height = std::stoi(m[2]);
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // glibc's heap trimming is costly under llvmpipe (see docs/platform facts).
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
+
+  std::string recording_path, calibration_path, size_text = "1280x800";
+  facet::RecordingOptions rec_options;
+  facet::ui::StudioOptions studio;
+  long start_frame = 0;
+  bool play = false;
+
+  std::string formats = "auto";
+  for (const auto& f : facet::recordingFormats()) formats += ", " + f;
+  std::string backends;
+  for (const auto& b : facet::render::glBackends()) backends += (backends.empty() ? "" : ", ") + b;
+
+  CLI::App app{
+      "Facet Studio: browse an RGB-D recording - its frames, depth and the frame's coloured "
+      "point cloud in 3-D.\nKeys: Left/Right step a frame, Space play/pause, Esc or Ctrl+Q quit; "
+      "in the 3-D view drag to orbit, right-drag to pan, wheel to zoom.\nExit codes: 0 ok, "
+      "1 internal error, 2 bad command line, 3 bad input data, 4 rendering unavailable."};
+  app.set_version_flag("--version", "facet-studio 0.1.0");
+  app.add_option("recording", recording_path, "Recording folder (or a single depth image file) to open");
+  app.add_option("--backend", studio.backend,
+                 "Render backend: window (GLFW) or egl (headless, needs --frames)")
+      ->check(CLI::IsMember(facet::render::glBackends()))
+      ->default_val("window");
+  app.add_option("--format", rec_options.format, "Recording format: " + formats)->default_val("auto");
+  app.add_option("--calibration", calibration_path,
+                 "Calibration JSON applied over the recording's own intrinsics (e.g. "
+                 "assets/calibration/7scenes-kinect.json registers 7-Scenes colour onto depth)");
+  app.add_option("--frames", studio.frames,
+                 "Run this many UI frames, then exit (0 = until the window closes)")
+      ->check(CLI::NonNegativeNumber)
+      ->default_val(0);
+  app.add_option("--screenshot", studio.screenshot,
+                 "After the last frame, save the whole window as this PNG");
+  app.add_option("--size", size_text, "Window (or headless image) size in pixels, WxH")
+      ->default_val("1280x800");
+  app.add_option("--frame", start_frame, "Frame to show first (0-based)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--play", play, "Start playing");
+  try {
+    app.parse(argc, argv);
+    if (!parseSize(size_text, &studio.width_px, &studio.height_px))
+      throw CLI::ValidationError("--size", "'" + size_text + "' is not WxH (e.g. 1280x800)");
+    studio.check();
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return facet::kExitUsage;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "facet-studio: " << e.what() << "\n";
+    return facet::kExitUsage;
+  }
+
+  facet::ui::StudioModel model;
+  if (!recording_path.empty()) {
+    if (!calibration_path.empty()) rec_options.calibration_file = calibration_path;
+    if (!model.openRecording(recording_path, rec_options)) {
+      // Shown in the recording panel too; printed for scripts and --frames runs.
+      std::cerr << "facet-studio: " << model.openError() << "\n";
+    } else {
+      if (start_frame >= long(model.frameCount()))
+        std::cerr << "facet-studio: --frame " << start_frame << " is past the last frame ("
+                  << model.frameCount() - 1 << "); showing the last one\n";
+      model.setFrame(start_frame);
+      if (!model.frameError().empty()) std::cerr << "facet-studio: " << model.frameError() << "\n";
+      model.setPlaying(play);
+    }
+  }
+
+  try {
+    const facet::ui::StudioRunResult r = facet::ui::runStudio(model, studio);
+    if (studio.frames > 0) {
+      std::fprintf(stderr,
+                   "facet-studio: %d frames in %.2f s (%.1f frames/s, %zu 3-D redraws) with %s (%s)%s%s\n",
+                   r.frames_rendered, r.seconds, r.fps(), r.scenes_drawn, studio.backend.c_str(),
+                   r.gl_description.c_str(), studio.screenshot.empty() ? "" : " -> ",
+                   studio.screenshot.string().c_str());
+    }
+  } catch (const facet::render::RenderUnavailable& e) {
+    std::cerr << "facet-studio: rendering unavailable: " << e.what() << "\n";
+    if (studio.backend == "window")
+      std::cerr << "  without a display: add --backend egl --frames N (headless), or run under xvfb-run -a\n";
+    return facet::kExitUnavailable;
+  } catch (const facet::InputError& e) {
+    std::cerr << "facet-studio: " << e.what() << "\n";
+    return facet::kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "facet-studio: " << e.what() << "\n";
+    return facet::kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "facet-studio: internal error: " << e.what() << "\n";
+    return facet::kExitInternal;
+  }
+  return facet::kExitOk;
+}

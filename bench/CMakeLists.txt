@@ -1,1 +1,7 @@
-
+# Google Benchmark binaries: the project's speed figures come from here, never
+# from timed unit tests. Run: build/bench/facet_bench [--benchmark_filter=...]
+find_package(benchmark REQUIRED)
+add_executable(facet_bench core_bench.cpp)
+target_link_libraries(facet_bench PRIVATE facet_core benchmark::benchmark)
+target_compile_definitions(facet_bench PRIVATE FACET_DATA_DIR="${FACET_DATA_DIR}")
+target_compile_options(facet_bench PRIVATE ${FACET_WARNINGS})

@@ -3,6 +3,7 @@
 add_library(facet_core
   camera.cpp
   image_io.cpp
+  params.cpp
   point_cloud.cpp
   recording.cpp
   recording_7scenes.cpp

@@ -1,6 +1,8 @@
 #include "core/camera.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "core/error.h"
 
@@ -72,33 +74,42 @@ cv::Mat registerColorToDepth(const cv::Mat& depth_raw, const cv::Mat& color_bgr,
   const float cfx = float(c.fx) * sx, cfy = float(c.fy) * sy;
   const float ccx = float((c.cx + 0.5) * sx - 0.5), ccy = float((c.cy + 0.5) * sy - 0.5);
 
+  // q = R (x, y, z) + t = z (R (rx_u, ry_v, 1)) + t = z (a_u + b_v) + t with
+  // a_u = R.col(0) rx_u and b_v = R.col(1) ry_v + R.col(2): two small tables
+  // replace a matrix product per pixel.
+  std::vector<Eigen::Vector3f> a(depth_raw.cols), b(depth_raw.rows);
+  for (int u = 0; u < depth_raw.cols; ++u) a[u] = R.col(0) * float((u - d.cx) / d.fx);
+  for (int v = 0; v < depth_raw.rows; ++v) b[v] = R.col(1) * float((v - d.cy) / d.fy) + R.col(2);
+
   cv::Mat out(depth_raw.size(), CV_8UC3, cv::Scalar::all(0));
   const int cw = color_bgr.cols, ch = color_bgr.rows;
+  if (cw < 2 || ch < 2) return out;
+  const size_t step = color_bgr.step;
   for (int v = 0; v < depth_raw.rows; ++v) {
     const uint16_t* drow = depth_raw.ptr<uint16_t>(v);
-    cv::Vec3b* orow = out.ptr<cv::Vec3b>(v);
-    const float yn = float((v - d.cy) / d.fy);
+    uint8_t* orow = out.ptr<uint8_t>(v);
+    const Eigen::Vector3f bv = b[v];
     for (int u = 0; u < depth_raw.cols; ++u) {
       const int raw = drow[u];
       if (raw == 0 || raw >= invalid_at) continue;
       const float z = raw * inv_units;
-      const Eigen::Vector3f p(float((u - d.cx) / d.fx) * z, yn * z, z);
-      const Eigen::Vector3f q = R * p + t;
+      const Eigen::Vector3f q = z * (a[u] + bv) + t;
       if (q.z() <= 1e-6f) continue;
-      const float uc = cfx * q.x() / q.z() + ccx, vc = cfy * q.y() / q.z() + ccy;
-      if (!(uc >= 0.f && vc >= 0.f && uc <= cw - 1 && vc <= ch - 1)) continue;
-      const int u0 = std::min(int(uc), cw - 2 < 0 ? 0 : cw - 2);
-      const int v0 = std::min(int(vc), ch - 2 < 0 ? 0 : ch - 2);
-      const int u1 = std::min(u0 + 1, cw - 1), v1 = std::min(v0 + 1, ch - 1);
-      const float a = uc - u0, b = vc - v0;
-      const cv::Vec3b& p00 = color_bgr.at<cv::Vec3b>(v0, u0);
-      const cv::Vec3b& p01 = color_bgr.at<cv::Vec3b>(v0, u1);
-      const cv::Vec3b& p10 = color_bgr.at<cv::Vec3b>(v1, u0);
-      const cv::Vec3b& p11 = color_bgr.at<cv::Vec3b>(v1, u1);
-      for (int k = 0; k < 3; ++k) {
-        const float val = (1 - b) * ((1 - a) * p00[k] + a * p01[k]) + b * ((1 - a) * p10[k] + a * p11[k]);
-        orow[u][k] = cv::saturate_cast<uint8_t>(val);
-      }
+      const float iz = 1.f / q.z();
+      float uc = cfx * q.x() * iz + ccx, vc = cfy * q.y() * iz + ccy;
+      // Pixel centres sit at integers, so the image covers [-0.5, w - 0.5):
+      // a point in a border pixel's outer half (or a float-rounding hair
+      // outside its centre) still takes that pixel's colour.
+      if (!(uc >= -0.5f && vc >= -0.5f && uc < cw - 0.5f && vc < ch - 0.5f)) continue;
+      uc = std::min(std::max(uc, 0.f), float(cw - 1));
+      vc = std::min(std::max(vc, 0.f), float(ch - 1));
+      const int u0 = std::min(int(uc), cw - 2), v0 = std::min(int(vc), ch - 2);
+      const float fa = uc - u0, fb = vc - v0;
+      const float w00 = (1 - fa) * (1 - fb), w01 = fa * (1 - fb), w10 = (1 - fa) * fb, w11 = fa * fb;
+      const uint8_t* p0 = color_bgr.data + size_t(v0) * step + 3 * size_t(u0);
+      const uint8_t* p1 = p0 + step;
+      for (int k = 0; k < 3; ++k)
+        orow[3 * u + k] = uint8_t(w00 * p0[k] + w01 * p0[3 + k] + w10 * p1[k] + w11 * p1[3 + k] + 0.5f);
     }
   }
   return out;

@@ -1,5 +1,7 @@
 #include "core/image_io.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -52,11 +54,105 @@ void checkJpegComplete(const std::vector<uint8_t>& b, const std::string& source)
     throw InputError(source, "JPEG is truncated (no end-of-image marker)");
 }
 
+// The decoders allocate the image the header announces before reading any
+// pixel, so a 100-byte file claiming 2000x200000 pixels would take gigabytes.
+// The sides are bounded like PinholeIntrinsics::check, the area at 64 Mpx.
+constexpr uint64_t kMaxImageSide = 16384;
+constexpr uint64_t kMaxImagePixels = uint64_t(1) << 26;
+
+void checkDeclaredSize(uint64_t w, uint64_t h, const char* format, const std::string& source) {
+  if (w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
+    throw InputError(source, std::string(format) + " header declares " + std::to_string(w) + "x" +
+                                 std::to_string(h) + " pixels, more than an RGB-D image can be (corrupt file?)");
+}
+
+uint32_t be32(const uint8_t* p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
+
+// IHDR must be the first chunk (checkPngComplete has checked the chunk list).
+void checkPngHeader(const std::vector<uint8_t>& b, const std::string& source) {
+  if (b.size() < 8 + 8 + 13 || std::memcmp(&b[12], "IHDR", 4) != 0 || be32(&b[8]) != 13)
+    throw InputError(source, "corrupt PNG: the first chunk is not a valid IHDR");
+  checkDeclaredSize(be32(&b[16]), be32(&b[20]), "PNG", source);
+}
+
+// Walks the JPEG markers up to the first start-of-frame (SOFn) segment the
+// way libjpeg does (it skips stray bytes before a marker, so must we: a SOF
+// found by the decoder but not here would escape the size check).
+void checkJpegHeader(const std::vector<uint8_t>& b, const std::string& source) {
+  size_t pos = 2;
+  while (true) {
+    while (pos < b.size() && b[pos] != 0xFF) ++pos;  // extraneous bytes
+    while (pos < b.size() && b[pos] == 0xFF) ++pos;  // fill bytes
+    if (pos >= b.size()) return;
+    const uint8_t m = b[pos++];
+    if (m == 0x00 || m == 0x01 || (m >= 0xD0 && m <= 0xD8)) continue;  // no length field
+    if (m == 0xD9 || m == 0xDA || pos + 2 > b.size()) return;  // no SOF before the scan: the decoder fails
+    const size_t len = (size_t(b[pos]) << 8) | b[pos + 1];
+    const bool sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
+    if (sof) {
+      if (len < 7 || pos + 7 > b.size()) throw InputError(source, "corrupt JPEG: start-of-frame segment is cut");
+      const uint64_t h = (uint64_t(b[pos + 3]) << 8) | b[pos + 4];
+      const uint64_t w = (uint64_t(b[pos + 5]) << 8) | b[pos + 6];
+      checkDeclaredSize(w, h, "JPEG", source);
+      return;
+    }
+    if (len < 2) return;  // the decoder rejects a bogus length
+    pos += len;
+  }
+}
+
+// Netpbm: "P<n>" width height [maxval], each followed by whitespace, with
+// '#' comments between; the binary kinds then need width x height samples.
+// Read strictly: a header understood only by the decoder (OpenCV ends a
+// number at any character) would escape the size check.
+void checkPnmHeader(const std::vector<uint8_t>& b, const std::string& source) {
+  const int kind = b[1] - '0';
+  const int fields = (kind == 1 || kind == 4) ? 2 : 3;
+  uint64_t v[3] = {0, 0, 0};
+  size_t pos = 2;
+  auto corrupt = [&] { throw InputError(source, "corrupt PNM header (expected \"P" + std::to_string(kind) +
+                                                    " width height" + (fields == 3 ? " maxval" : "") + "\")"); };
+  for (int f = 0; f < fields; ++f) {
+    if (pos >= b.size() || !(std::isspace(b[pos]) || b[pos] == '#')) corrupt();
+    while (pos < b.size() && (std::isspace(b[pos]) || b[pos] == '#')) {
+      if (b[pos] == '#')
+        while (pos < b.size() && b[pos] != '\n' && b[pos] != '\r') ++pos;
+      else
+        ++pos;
+    }
+    if (pos >= b.size() || !std::isdigit(b[pos])) corrupt();
+    while (pos < b.size() && std::isdigit(b[pos])) {
+      v[f] = std::min<uint64_t>(v[f] * 10 + uint64_t(b[pos] - '0'), uint64_t(1) << 40);
+      ++pos;
+    }
+  }
+  if (pos >= b.size() || !std::isspace(b[pos])) corrupt();  // one whitespace, then the pixels
+  ++pos;
+  checkDeclaredSize(v[0], v[1], "PNM", source);
+  const uint64_t samples = v[0] * v[1] * (kind == 3 || kind == 6 ? 3 : 1);
+  uint64_t need = samples;  // ASCII kinds: at least a character per sample
+  if (kind == 4) need = (v[0] + 7) / 8 * v[1];
+  if (kind == 5 || kind == 6) need = samples * (v[2] > 255 ? 2 : 1);
+  if (need > b.size() - pos)
+    throw InputError(source, "PNM is truncated (the header announces " + std::to_string(v[0]) + "x" +
+                                 std::to_string(v[1]) + " pixels, the file holds fewer)");
+}
+
 cv::Mat decode(const std::vector<uint8_t>& bytes, const std::string& source, int flags) {
   if (bytes.empty()) throw InputError(source, "file is empty");
-  if (isPng(bytes)) checkPngComplete(bytes, source);
-  else if (isJpeg(bytes)) checkJpegComplete(bytes, source);
-  else if (!isPnm(bytes)) throw InputError(source, "not a PNG, JPEG or PNM image");
+  if (isPng(bytes)) {
+    checkPngComplete(bytes, source);
+    checkPngHeader(bytes, source);
+  } else if (isJpeg(bytes)) {
+    checkJpegComplete(bytes, source);
+    checkJpegHeader(bytes, source);
+  } else if (isPnm(bytes)) {
+    checkPnmHeader(bytes, source);
+  } else {
+    throw InputError(source, "not a PNG, JPEG or PNM image");
+  }
   cv::Mat img;
   try {
     img = cv::imdecode(cv::Mat(1, int(bytes.size()), CV_8UC1, const_cast<uint8_t*>(bytes.data())), flags);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/params.h"
 
 namespace facet {
 
@@ -31,7 +32,7 @@ struct RecordingOptions {
   // Overrides the format's depth unit when > 0.
   double depth_units_per_m = 0;
   // TUM: colour and depth are paired when their timestamps differ by at most this.
-  double max_pair_gap_s = 0.02;
+  double max_pair_gap_s = paramSpec("recording.max_pair_gap_s").default_value;
 };
 
 struct FrameInfo {

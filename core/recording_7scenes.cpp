@@ -27,7 +27,9 @@ std::unique_ptr<Recording> openSevenScenesRecording(const fs::path& dir, const R
         n.compare(n.size() - suffix.size(), suffix.size(), suffix) != 0)
       continue;
     const std::string digits = n.substr(6, n.size() - 6 - suffix.size());
-    if (digits.empty() || digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), ::isdigit)) continue;
+    // (not ::isdigit: a char of a UTF-8 name is negative, undefined for it)
+    const auto is_digit = [](char ch) { return ch >= '0' && ch <= '9'; };
+    if (digits.empty() || digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), is_digit)) continue;
     stems[std::stoi(digits)] = n.substr(0, n.size() - suffix.size());
   }
   if (ec) throw InputError(dir, "cannot list the folder: " + ec.message());

@@ -3,6 +3,7 @@
 // rgbd.match pairing list and an optional .log camera-to-world trajectory.
 #include <algorithm>
 #include <fstream>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/image_io.h"
@@ -25,7 +26,22 @@ std::vector<fs::path> imageFiles(const fs::path& dir) {
       out.push_back(e.path());
   }
   if (ec) throw InputError(dir, "cannot list the folder: " + ec.message());
-  std::sort(out.begin(), out.end());
+  // Numbered files in numeric order: ICL-NUIM also ships unpadded names
+  // (0.png ... 1508.png), where name order would put 10.png before 2.png
+  // and give frame 2 the pose of frame 10.
+  auto number = [](const fs::path& p) -> std::string {
+    const std::string stem = p.stem().string();
+    if (stem.empty() || !std::all_of(stem.begin(), stem.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      return {};
+    const size_t nz = stem.find_first_not_of('0');
+    return nz == std::string::npos ? "0" : stem.substr(nz);
+  };
+  // Key: numbered names first, by value, then the others; ties by name.
+  auto key = [&](const fs::path& p) {
+    const std::string n = number(p);
+    return std::make_tuple(n.empty(), n.size(), n, p);
+  };
+  std::sort(out.begin(), out.end(), [&](const fs::path& a, const fs::path& b) { return key(a) < key(b); });
   return out;
 }
 

@@ -2,9 +2,10 @@
 // found beside it by replacing "depth" with "color" (or "rgb") in the name:
 // TUM_depth.png + TUM_color.png, frame.depth.png + frame.color.jpg.
 // The depth unit is 1000 per metre unless the file is a TUM frame (name
-// contains "tum", or --format tum), where it is 5000; --depth-units-per-m
+// has the word "tum", or --format tum), where it is 5000; --depth-units-per-m
 // overrides either.
 #include <algorithm>
+#include <cctype>
 
 #include "core/error.h"
 #include "core/image_io.h"
@@ -19,6 +20,18 @@ namespace {
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return s;
+}
+
+// "tum" as a word of the file name (TUM_depth.png, fr1-tum.depth.png), not
+// inside one ("spectrum_depth.png", "costume.depth.png").
+bool namesTumFrame(const std::string& filename) {
+  const std::string n = lower(filename);
+  for (size_t at = n.find("tum"); at != std::string::npos; at = n.find("tum", at + 1)) {
+    const bool starts = at == 0 || !std::isalpha(static_cast<unsigned char>(n[at - 1]));
+    const bool ends = at + 3 == n.size() || !std::isalpha(static_cast<unsigned char>(n[at + 3]));
+    if (starts && ends) return true;
+  }
+  return false;
 }
 
 fs::path findColorBeside(const fs::path& depth) {
@@ -39,7 +52,7 @@ fs::path findColorBeside(const fs::path& depth) {
 std::unique_ptr<Recording> openPairRecording(const fs::path& depth_file, const RecordingOptions& o) {
   std::error_code ec;
   if (!fs::is_regular_file(depth_file, ec)) throw InputError(depth_file, "is not a file");
-  const bool tum = o.format == "tum" || lower(depth_file.filename().string()).find("tum") != std::string::npos;
+  const bool tum = o.format == "tum" || namesTumFrame(depth_file.filename().string());
   auto rec = std::make_unique<detail::MutableRecording>(tum ? "tum-frame" : "pair");
   rec->root() = depth_file;
   FrameInfo f;

@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <fstream>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -69,8 +70,22 @@ nlohmann::json parseJson(std::istream& in, const std::string& source) {
   return j;
 }
 
+// A typo'd key would otherwise be silently ignored (and its default used).
+void rejectUnknownKeys(const nlohmann::json& j, std::initializer_list<const char*> known,
+                       const std::string& what, const std::string& source) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (std::find_if(known.begin(), known.end(), [&](const char* k) { return it.key() == k; }) !=
+        known.end())
+      continue;
+    std::string list;
+    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    throw InputError(source, "unknown key \"" + it.key() + "\" in " + what + " (known: " + list + ")");
+  }
+}
+
 PinholeIntrinsics intrinsicsFromJson(const nlohmann::json& j, const std::string& source) {
   if (!j.is_object()) throw InputError(source, "intrinsics must be a JSON object");
+  rejectUnknownKeys(j, {"width", "height", "fx", "fy", "cx", "cy"}, "the intrinsics", source);
   PinholeIntrinsics k;
   k.width = jsonInt(j, "width", source);
   k.height = jsonInt(j, "height", source);
@@ -161,6 +176,9 @@ PinholeIntrinsics readIntrinsicsMatrix(std::istream& in, const std::string& sour
                                        int height) {
   text::LineReader reader(in, source);
   const Eigen::Matrix3d K = readMatrixRows(reader, 3, 3, "a 3x3 camera matrix row");
+  text::Line extra;
+  if (reader.next(extra))
+    throw InputError(text::where(source, extra.number), "unexpected data after the 3x3 matrix");
   if (K(0, 1) != 0 || K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1)
     throw InputError(source, "not a pinhole camera matrix (expected [fx 0 cx; 0 fy cy; 0 0 1])");
   PinholeIntrinsics k;
@@ -206,6 +224,10 @@ PinholeIntrinsics readOpen3dIntrinsics(std::istream& in, const std::string& sour
     m[i] = v.get<double>();
   }
   // Column-major 3x3: [fx 0 0 | 0 fy 0 | cx cy 1].
+  if (m[1] != 0 || m[2] != 0 || m[3] != 0 || m[5] != 0 || m[8] != 1)
+    throw InputError(source, "\"intrinsic_matrix\" is not a column-major pinhole matrix "
+                             "[fx, 0, 0, 0, fy, 0, cx, cy, 1]" +
+                                 std::string(m[2] != 0 || m[5] != 0 ? " (written row-major?)" : ""));
   k.fx = m[0];
   k.fy = m[4];
   k.cx = m[6];
@@ -231,6 +253,8 @@ RgbdCalibration readCalibrationJson(std::istream& in, const std::string& source,
   if (j.contains("depth_units_per_m")) c.depth_units_per_m = jsonNumber(j, "depth_units_per_m", source);
   if (j.contains("T_color_depth")) {
     const auto& t = j["T_color_depth"];
+    if (t.is_object())
+      rejectUnknownKeys(t, {"translation_m", "rotation_xyzw"}, "\"T_color_depth\"", source);
     auto vec = [&](const char* key, size_t n, double* out) {
       if (!t.is_object() || !t.contains(key) || !t[key].is_array() || t[key].size() != n)
         throw InputError(source, std::string("\"T_color_depth.") + key + "\" must be an array of " +

@@ -61,7 +61,10 @@ std::string shown(std::string_view token) {
 double parseDouble(std::string_view token, const std::string& source, int line) {
   const char* begin = token.data();
   const char* end = token.data() + token.size();
-  if (begin != end && *begin == '+') ++begin;  // from_chars rejects a leading '+'
+  if (begin != end && *begin == '+') {  // from_chars rejects a leading '+'
+    ++begin;
+    if (begin != end && *begin == '-') begin = end;  // "+-5" is not a number
+  }
   double value = 0.0;
   auto [ptr, ec] = std::from_chars(begin, end, value);
   if (ec != std::errc() || ptr != end || begin == end)

@@ -8,6 +8,7 @@ add_library(facet_render
   scene_renderer.cpp
   view_camera.cpp
   snapshot.cpp
+  texture.cpp
   window_context.cpp
 )
 target_link_libraries(facet_render PUBLIC facet_core PkgConfig::EPOXY PRIVATE glfw)

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "core/error.h"
 #ifdef FACET_HAVE_RENDER
@@ -12,7 +13,8 @@
 
 namespace facet::cli {
 
-void addRecordingFlags(CLI::App& cmd, RecordingOptions& opts, std::string& calibration_path) {
+void addRecordingFlags(CLI::App& cmd, RecordingOptions& opts, std::string& calibration_path,
+                       ParamSet& params) {
   cmd.add_option("--format", opts.format, "Recording format: auto, tum, 7scenes, icl, pair")
       ->default_val("auto");
   cmd.add_option("--calibration", calibration_path,
@@ -21,12 +23,49 @@ void addRecordingFlags(CLI::App& cmd, RecordingOptions& opts, std::string& calib
   cmd.add_option("--depth-units-per-m", opts.depth_units_per_m,
                  "Raw depth value per metre (1000 = mm, 5000 = TUM); overrides the format's")
       ->check(CLI::PositiveNumber);
+  addParamFlags(cmd, params, "recording");
 }
 
 std::unique_ptr<Recording> openFromFlags(const std::string& path, RecordingOptions opts,
-                                         const std::string& calibration_path) {
+                                         const std::string& calibration_path, const ParamSet& params) {
+  opts.max_pair_gap_s = params.get("recording.max_pair_gap_s");
   if (!calibration_path.empty()) opts.calibration_file = calibration_path;
   return openRecording(path, opts);
+}
+
+void addParamFlags(CLI::App& cmd, ParamSet& params, const std::string& group) {
+  for (const ParamSpec& p : paramSpecs()) {
+    if (p.group() != group) continue;
+    std::ostringstream desc;
+    desc << p.description << " [" << p.name << ", default " << p.default_value << "]";
+    const std::string name = p.name;
+    auto* opt = cmd.add_option_function<double>(
+        p.flag(),
+        [&params, name, flag = p.flag()](double v) {
+          try {
+            params.set(name, v);
+          } catch (const std::invalid_argument& e) {
+            throw CLI::ValidationError(flag, e.what());
+          }
+        },
+        desc.str());
+    opt->check(CLI::Range(p.min_value, p.max_value));
+    opt->type_name(p.integer ? "INT" : "NUMBER");
+  }
+  if (!cmd.get_option_no_throw("--set"))
+    cmd.add_option_function<std::vector<std::string>>(
+           "--set",
+           [&params](const std::vector<std::string>& all) {
+             for (const auto& a : all) {
+               try {
+                 params.setFromString(a);
+               } catch (const std::invalid_argument& e) {
+                 throw CLI::ValidationError("--set", e.what());
+               }
+             }
+           },
+           "Set any registry parameter: --set name=value (see `facet params`)")
+        ->type_name("NAME=VALUE");
 }
 
 ProgressBar::ProgressBar(std::string label) : label_(std::move(label)), enabled_(isatty(STDERR_FILENO)) {}

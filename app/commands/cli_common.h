@@ -7,14 +7,21 @@
 #include <memory>
 #include <string>
 
+#include "core/params.h"
 #include "core/recording.h"
 
 namespace facet::cli {
 
 // --format, --calibration, --depth-units-per-m on `cmd`, filling `opts`.
-void addRecordingFlags(CLI::App& cmd, RecordingOptions& opts, std::string& calibration_path);
+// Also the "recording" group of the parameter registry, into `params`.
+void addRecordingFlags(CLI::App& cmd, RecordingOptions& opts, std::string& calibration_path,
+                       ParamSet& params);
 std::unique_ptr<Recording> openFromFlags(const std::string& path, RecordingOptions opts,
-                                         const std::string& calibration_path);
+                                         const std::string& calibration_path, const ParamSet& params);
+
+// One flag per registry parameter of `group` (flag name, description,
+// default and range from core/params), plus a repeatable --set name=value.
+void addParamFlags(CLI::App& cmd, ParamSet& params, const std::string& group);
 
 // A progress bar on stderr, drawn only when stderr is a terminal.
 class ProgressBar {
@@ -40,5 +47,6 @@ int exitCode();
 void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
+void addParamsCommand(CLI::App& app);
 
 }  // namespace facet::cli

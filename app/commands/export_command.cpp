@@ -15,13 +15,14 @@ struct ExportArgs {
   std::string path;
   RecordingOptions rec;
   std::string calibration;
+  ParamSet params;
   size_t frame = 0;
   std::string out;
   bool world = false;
 };
 
 void runExport(const ExportArgs& a) {
-  auto rec = openFromFlags(a.path, a.rec, a.calibration);
+  auto rec = openFromFlags(a.path, a.rec, a.calibration, a.params);
   if (a.frame >= rec->size())
     throw InputError(rec->root(), "--frame " + std::to_string(a.frame) + " is out of range (0.." +
                                       std::to_string(rec->size() - 1) + ")");
@@ -42,7 +43,7 @@ void addExportCommand(CLI::App& app) {
   auto a = std::make_shared<ExportArgs>();
   auto* cmd = app.add_subcommand("export-ply", "Write a frame's coloured point cloud as binary PLY");
   cmd->add_option("recording", a->path, "Recording folder (or a single depth image file)")->required();
-  addRecordingFlags(*cmd, a->rec, a->calibration);
+  addRecordingFlags(*cmd, a->rec, a->calibration, a->params);
   cmd->add_option("--frame", a->frame, "Frame index (0-based)")->default_val(0);
   cmd->add_option("--out,-o", a->out, "Output .ply file")->required();
   cmd->add_flag("--world", a->world, "Transform into the world frame by the ground-truth pose");

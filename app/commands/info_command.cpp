@@ -16,6 +16,7 @@ struct InfoArgs {
   std::string path;
   RecordingOptions rec;
   std::string calibration;
+  ParamSet params;
   size_t stride = 1;
   bool no_scan = false;
   bool json = false;
@@ -33,7 +34,7 @@ std::string intrinsicsText(const PinholeIntrinsics& k) {
 }
 
 void runInfo(const InfoArgs& a) {
-  auto rec = openFromFlags(a.path, a.rec, a.calibration);
+  auto rec = openFromFlags(a.path, a.rec, a.calibration, a.params);
   const RgbdCalibration& c = rec->calibration();
   DepthStats stats;
   if (!a.no_scan) {
@@ -99,7 +100,7 @@ void addInfoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("info", "Print what a recording holds: format, frames, image sizes, "
                                          "intrinsics, depth range, ground truth");
   cmd->add_option("recording", args->path, "Recording folder (or a single depth image file)")->required();
-  addRecordingFlags(*cmd, args->rec, args->calibration);
+  addRecordingFlags(*cmd, args->rec, args->calibration, args->params);
   cmd->add_option("--stride", args->stride, "Scan every N-th frame for the depth range")
       ->check(CLI::PositiveNumber)->default_val(1);
   cmd->add_flag("--no-scan", args->no_scan, "Skip the depth-range scan (reads no images)");

@@ -1,0 +1,82 @@
+#include "core/params.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace facet {
+
+std::string ParamSpec::flag() const {
+  std::string f = "--" + name.substr(name.find('.') + 1);
+  for (char& c : f)
+    if (c == '_') c = '-';
+  return f;
+}
+
+const std::vector<ParamSpec>& paramSpecs() {
+  // The one table. Add a parameter here, then read it through ParamSet.
+  static const std::vector<ParamSpec> k = {
+      {"recording.max_pair_gap_s", 0.02, 0.0, 1.0, false,
+       "TUM: colour and depth images are paired when their timestamps differ by at most this"},
+      {"render.width_px", 1280, 16, 8192, true, "Rendered image width"},
+      {"render.height_px", 800, 16, 8192, true, "Rendered image height"},
+      {"render.yaw_deg", 35, -360, 360, false, "View yaw around the camera's up axis"},
+      {"render.pitch_deg", 25, -89, 89, false, "View elevation above the camera"},
+      {"render.distance_scale", 1.0, 0.05, 20, false, "Multiplies the automatic view distance"},
+      {"render.point_size_px", 2, 1, 32, false, "Size of a drawn point"},
+      {"render.stride_px", 1, 1, 64, true,
+       "Draw every N-th depth pixel in u and v (keep a 3-D view under ~150k points at 30 fps)"},
+      {"render.frustum_depth_m", 0.4, 0.01, 10, false, "Length of the drawn camera frustum"},
+  };
+  return k;
+}
+
+const ParamSpec& paramSpec(const std::string& name) {
+  for (const auto& p : paramSpecs())
+    if (p.name == name) return p;
+  std::string group = name.substr(0, name.find('.')), known;
+  for (const auto& p : paramSpecs())
+    if (p.group() == group) known += (known.empty() ? "" : ", ") + p.name;
+  throw std::invalid_argument("unknown parameter '" + name + "'" +
+                              (known.empty() ? std::string(" (see `facet params`)") : "; in " + group + ": " + known));
+}
+
+double ParamSet::get(const std::string& name) const {
+  auto it = values_.find(name);
+  return it != values_.end() ? it->second : paramSpec(name).default_value;
+}
+
+void ParamSet::set(const std::string& name, double value) {
+  const ParamSpec& p = paramSpec(name);
+  auto str = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  if (!std::isfinite(value) || value < p.min_value || value > p.max_value)
+    throw std::invalid_argument(name + " = " + str(value) + " is outside [" + str(p.min_value) + ", " +
+                                str(p.max_value) + "]");
+  if (p.integer && value != std::floor(value))
+    throw std::invalid_argument(name + " = " + str(value) + " must be a whole number");
+  if (value == p.default_value) values_.erase(name);
+  else values_[name] = value;
+}
+
+void ParamSet::setFromString(const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("expected name=value, got '" + assignment + "'");
+  const std::string name = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw std::invalid_argument(name + ": expected a number, got '" + text + "'");
+  set(name, v);
+}
+
+}  // namespace facet

@@ -1,0 +1,50 @@
+// Small ImGui helpers the panels share: key/value rows, error text, and the
+// colours of the studio's theme. Header-only; ImGui must be set up.
+#pragma once
+
+#include <imgui.h>
+
+#include <string>
+
+namespace facet::ui {
+
+// Theme colours (also used to draw the 3-D view's background and overlays).
+inline ImVec4 errorColor() { return ImVec4(1.00f, 0.36f, 0.33f, 1.f); }
+inline ImVec4 dimTextColor() { return ImVec4(0.60f, 0.63f, 0.68f, 1.f); }
+inline ImVec4 accentColor() { return ImVec4(1.00f, 0.78f, 0.16f, 1.f); }
+
+// The studio tiles its panels itself (ImGui 1.86 has no docking) and re-tiles
+// them when the window size changes, so panels are not moved or resized by hand.
+constexpr ImGuiWindowFlags kTiledPanelFlags = ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoMove |
+                                              ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoSavedSettings |
+                                              ImGuiWindowFlags_NoBringToFrontOnFocus;
+
+// A two-column "label  value" table; call row() between begin and end.
+inline bool beginPropertyTable(const char* id, float label_width_px) {
+  if (!ImGui::BeginTable(id, 2, ImGuiTableFlags_SizingFixedFit)) return false;
+  ImGui::TableSetupColumn("label", ImGuiTableColumnFlags_WidthFixed, label_width_px);
+  ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);
+  return true;
+}
+
+inline void propertyRow(const char* label, const std::string& value) {
+  ImGui::TableNextRow();
+  ImGui::TableSetColumnIndex(0);
+  ImGui::TextColored(dimTextColor(), "%s", label);
+  ImGui::TableSetColumnIndex(1);
+  ImGui::TextWrapped("%s", value.c_str());
+}
+
+inline void errorText(const std::string& message) {
+  ImGui::PushStyleColor(ImGuiCol_Text, errorColor());
+  ImGui::TextWrapped("%s", message.c_str());
+  ImGui::PopStyleColor();
+}
+
+inline void sectionHeader(const char* title) {
+  ImGui::Spacing();
+  ImGui::TextColored(accentColor(), "%s", title);
+  ImGui::Separator();
+}
+
+}  // namespace facet::ui

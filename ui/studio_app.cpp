@@ -1,0 +1,307 @@
+#include "ui/studio_app.h"
+
+// [SECTION] includes: GL first (libepoxy must precede any other GL header).
+#include "render/gl.h"
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+
+#include "core/error.h"
+#include "render/gl_context.h"
+#include "render/offscreen_target.h"
+#include "ui/panels/frame_panel.h"
+#include "ui/panels/recording_panel.h"
+#include "ui/panels/status_bar.h"
+#include "ui/panels/viewport_panel.h"
+
+namespace facet::ui {
+
+using Clock = std::chrono::steady_clock;
+
+void StudioOptions::check() const {
+  if (width_px < 320 || height_px < 240 || width_px > 8192 || height_px > 8192)
+    throw std::invalid_argument("--size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
+                                " is out of range (320x240 .. 8192x8192)");
+  if (frames < 0) throw std::invalid_argument("--frames must be >= 0");
+  if (backend == "egl" && frames == 0)
+    throw std::invalid_argument("the egl backend has no window to close: give --frames N");
+}
+
+namespace {
+
+// [SECTION] look: a dark theme with the amber of the drawn camera frustum as accent.
+void applyTheme() {
+  ImGui::StyleColorsDark();
+  ImGuiStyle& s = ImGui::GetStyle();
+  s.WindowRounding = 0.f;  // tiled panels
+  s.FrameRounding = 3.f;
+  s.GrabRounding = 3.f;
+  s.WindowBorderSize = 1.f;
+  s.WindowPadding = ImVec2(10, 8);
+  s.FramePadding = ImVec2(7, 4);
+  s.ItemSpacing = ImVec2(8, 6);
+  s.CellPadding = ImVec2(4, 3);
+  s.ScrollbarSize = 12.f;
+  s.WindowTitleAlign = ImVec2(0.f, 0.5f);
+  ImVec4* c = s.Colors;
+  const ImVec4 accent(1.00f, 0.78f, 0.16f, 1.f);
+  c[ImGuiCol_WindowBg] = ImVec4(0.095f, 0.10f, 0.12f, 1.f);
+  c[ImGuiCol_Border] = ImVec4(0.20f, 0.22f, 0.26f, 1.f);
+  c[ImGuiCol_TitleBg] = ImVec4(0.13f, 0.14f, 0.17f, 1.f);
+  c[ImGuiCol_TitleBgActive] = ImVec4(0.16f, 0.18f, 0.22f, 1.f);
+  c[ImGuiCol_FrameBg] = ImVec4(0.16f, 0.17f, 0.21f, 1.f);
+  c[ImGuiCol_FrameBgHovered] = ImVec4(0.22f, 0.24f, 0.29f, 1.f);
+  c[ImGuiCol_FrameBgActive] = ImVec4(0.26f, 0.28f, 0.34f, 1.f);
+  c[ImGuiCol_Button] = ImVec4(0.22f, 0.24f, 0.29f, 1.f);
+  c[ImGuiCol_ButtonHovered] = ImVec4(0.31f, 0.34f, 0.41f, 1.f);
+  c[ImGuiCol_ButtonActive] = ImVec4(0.55f, 0.43f, 0.10f, 1.f);
+  c[ImGuiCol_SliderGrab] = accent;
+  c[ImGuiCol_SliderGrabActive] = ImVec4(1.f, 0.88f, 0.45f, 1.f);
+  c[ImGuiCol_CheckMark] = accent;
+  c[ImGuiCol_Header] = ImVec4(0.22f, 0.24f, 0.29f, 1.f);
+  c[ImGuiCol_HeaderHovered] = ImVec4(0.31f, 0.34f, 0.41f, 1.f);
+  c[ImGuiCol_HeaderActive] = ImVec4(0.55f, 0.43f, 0.10f, 1.f);
+  c[ImGuiCol_Separator] = c[ImGuiCol_Border];
+  c[ImGuiCol_TextSelectedBg] = ImVec4(0.55f, 0.43f, 0.10f, 0.6f);
+
+  // ImGui's built-in 13 px bitmap font is hard to read at 1280x800; DejaVu
+  // Sans (fonts-dejavu-core, on nearly every Debian) is used when present.
+  ImGuiIO& io = ImGui::GetIO();
+  for (const char* path :
+       {"/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "/usr/share/fonts/TTF/DejaVuSans.ttf"}) {
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec) && io.Fonts->AddFontFromFileTTF(path, 15.f)) return;
+  }
+  io.Fonts->AddFontDefault();
+}
+
+// [SECTION] layout: recording panel left, frame images top right, 3-D view
+// below them taking the rest, status bar at the bottom.
+struct Tile {
+  ImVec2 pos, size;
+};
+struct Layout {
+  Tile recording, frame, viewport, status;
+};
+
+Layout tileDisplay(ImVec2 display) {
+  const float status_h = ImGui::GetTextLineHeight() + 8.f;
+  const float body_h = std::max(100.f, display.y - status_h);
+  const float left_w = std::min(display.x * 0.5f, std::clamp(display.x * 0.26f, 300.f, 400.f));
+  const float right_w = display.x - left_w;
+  const float frame_h = std::clamp(body_h * 0.38f, 190.f, 380.f);
+  Layout l;
+  l.recording = {ImVec2(0, 0), ImVec2(left_w, body_h)};
+  l.frame = {ImVec2(left_w, 0), ImVec2(right_w, frame_h)};
+  l.viewport = {ImVec2(left_w, frame_h), ImVec2(right_w, body_h - frame_h)};
+  l.status = {ImVec2(0, body_h), ImVec2(display.x, status_h)};
+  return l;
+}
+
+void placeNext(const Tile& t) {
+  ImGui::SetNextWindowPos(t.pos, ImGuiCond_Always);
+  ImGui::SetNextWindowSize(t.size, ImGuiCond_Always);
+}
+
+// [SECTION] the session: everything that lives inside one GL context, in
+// the order it must be torn down (members are destroyed bottom-up, and the
+// context itself outlives the session).
+struct ImGuiContextScope {
+  ImGuiContextScope() {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+  }
+  ~ImGuiContextScope() { ImGui::DestroyContext(); }
+};
+struct GlfwBackendScope {
+  explicit GlfwBackendScope(GLFWwindow* w) : active(w != nullptr) {
+    if (active && !ImGui_ImplGlfw_InitForOpenGL(w, true))
+      throw render::RenderUnavailable("ImGui's GLFW backend did not start");
+  }
+  ~GlfwBackendScope() {
+    if (active) ImGui_ImplGlfw_Shutdown();
+  }
+  bool active;
+};
+struct OpenGl3BackendScope {
+  OpenGl3BackendScope() {
+    if (!ImGui_ImplOpenGL3_Init("#version 330"))
+      throw render::RenderUnavailable("ImGui's OpenGL3 renderer did not start (needs GL 3.3)");
+  }
+  ~OpenGl3BackendScope() { ImGui_ImplOpenGL3_Shutdown(); }
+};
+
+class Session {
+ public:
+  Session(StudioModel& model, const StudioOptions& options, render::GlContext& ctx)
+      : model_(model), options_(options), ctx_(ctx), window_(ctx.window()), imgui_(), glfw_(window_) {
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;  // the layout is computed, and runs stay reproducible
+    applyTheme();
+    gl3_ = std::make_unique<OpenGl3BackendScope>();
+    if (!window_) ui_target_ = std::make_unique<render::OffscreenTarget>(options.width_px, options.height_px);
+    recording_panel_ = std::make_unique<RecordingPanel>();
+    frame_panel_ = std::make_unique<FramePanel>();
+    viewport_panel_ = std::make_unique<ViewportPanel>();
+    status_.backend = ctx.backend();
+    status_.gl_description = ctx.describe();
+  }
+  ~Session() {
+    // GL objects first, then ImGui's renderer, while the context is current.
+    ctx_.makeCurrent();
+    viewport_panel_.reset();
+    frame_panel_.reset();
+    ui_target_.reset();
+    gl3_.reset();
+  }
+
+  StudioRunResult run() {
+    StudioRunResult result;
+    result.gl_description = status_.gl_description;
+    const bool capture = options_.capture_last_frame || !options_.screenshot.empty();
+    const auto start = Clock::now();
+    auto previous = start;
+    for (int i = 0;; ++i) {
+      bool close = quit_requested_;
+      if (window_) {
+        waitOrPollEvents();
+        close = close || glfwWindowShouldClose(window_);
+      }
+      const bool last = close || (options_.frames > 0 && i + 1 >= options_.frames);
+      const auto now = Clock::now();
+      const double dt_s = std::chrono::duration<double>(now - previous).count();
+      previous = now;
+      model_.tick(dt_s);
+
+      int fb_w = options_.width_px, fb_h = options_.height_px;
+      ImGui_ImplOpenGL3_NewFrame();
+      if (window_) {
+        ImGui_ImplGlfw_NewFrame();
+        glfwGetFramebufferSize(window_, &fb_w, &fb_h);
+      } else {
+        ImGuiIO& io = ImGui::GetIO();
+        io.DisplaySize = ImVec2(float(fb_w), float(fb_h));
+        io.DeltaTime = float(std::max(dt_s, 1e-4));  // ImGui asserts on a zero step
+      }
+      ImGui::NewFrame();
+      handleShortcuts();
+      drawPanels();
+      ImGui::Render();
+
+      if (window_)
+        render::OffscreenTarget::unbind();
+      else
+        ui_target_->bind();
+      glViewport(0, 0, fb_w, fb_h);
+      glDisable(GL_SCISSOR_TEST);
+      const ImVec4 bg = ImGui::GetStyle().Colors[ImGuiCol_WindowBg];
+      glClearColor(bg.x, bg.y, bg.z, 1.f);
+      glClear(GL_COLOR_BUFFER_BIT);
+      ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      if (last && capture) {
+        // The window's back buffer is read before the swap makes it undefined.
+        result.last_frame_bgr = render::readFramebufferBgr(0, 0, fb_w, fb_h);
+        result.viewport_rect_px = viewport_panel_->imageRect_px();
+      }
+      if (window_)
+        glfwSwapBuffers(window_);
+      else
+        glFinish();  // count the frame's real cost in the headless frame rate
+      // Work per frame without the idle wait: what the status bar reports.
+      const double work_ms = std::chrono::duration<double, std::milli>(Clock::now() - now).count();
+      status_.ui_frame_ms = status_.ui_frame_ms == 0 ? work_ms : 0.9 * status_.ui_frame_ms + 0.1 * work_ms;
+      ++result.frames_rendered;
+      if (last) break;
+    }
+    if (!window_) render::OffscreenTarget::unbind();
+    result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    result.scenes_drawn = viewport_panel_->scenesDrawn();
+    if (!options_.screenshot.empty() && !cv::imwrite(options_.screenshot.string(), result.last_frame_bgr))
+      throw InputError(options_.screenshot, "cannot write the screenshot PNG");
+    return result;
+  }
+
+ private:
+  // An idle studio waits for input instead of redrawing: on llvmpipe a UI
+  // frame costs a few ms of CPU, and the machine is shared. After an event a
+  // few frames are drawn back to back, because ImGui settles some state
+  // (hover, table widths, released clicks) one frame late.
+  void waitOrPollEvents() {
+    const bool may_idle = options_.frames == 0 && !model_.playing() && burst_frames_ == 0;
+    if (!may_idle) {
+      glfwPollEvents();
+      if (burst_frames_ > 0) --burst_frames_;
+      return;
+    }
+    const double timeout_s = 0.5;  // still redraw now and then (text cursor blink)
+    const auto t0 = Clock::now();
+    glfwWaitEventsTimeout(timeout_s);
+    if (std::chrono::duration<double>(Clock::now() - t0).count() < timeout_s * 0.95) burst_frames_ = 3;
+  }
+
+  void handleShortcuts() {
+    const ImGuiIO& io = ImGui::GetIO();
+    if (io.WantTextInput) return;  // typing a path: the keys are text
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) model_.step(-1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) model_.step(+1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) model_.togglePlay();
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) quit_requested_ = true;
+    // ImGui 1.86 names no letter keys but Ctrl shortcuts; its GLFW backend indexes
+    // KeysDown by GLFW key code, which is the ASCII letter.
+    if (window_ && io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_requested_ = true;
+  }
+
+  void drawPanels() {
+    const ImVec2 display = ImGui::GetIO().DisplaySize;
+    const Layout layout = tileDisplay(display);
+    placeNext(layout.recording);
+    recording_panel_->draw(model_);
+    placeNext(layout.frame);
+    frame_panel_->draw(model_);
+    placeNext(layout.viewport);
+    viewport_panel_->draw(model_);
+    status_.scene_draw_ms = viewport_panel_->lastSceneDrawMs();
+    placeNext(layout.status);
+    drawStatusBar(model_, status_);
+  }
+
+  StudioModel& model_;
+  const StudioOptions& options_;
+  render::GlContext& ctx_;
+  GLFWwindow* window_;
+  bool quit_requested_ = false;
+  int burst_frames_ = 0;  // frames to draw without waiting for input
+  StatusInfo status_;
+  ImGuiContextScope imgui_;
+  GlfwBackendScope glfw_;
+  std::unique_ptr<OpenGl3BackendScope> gl3_;
+  std::unique_ptr<render::OffscreenTarget> ui_target_;
+  std::unique_ptr<RecordingPanel> recording_panel_;
+  std::unique_ptr<FramePanel> frame_panel_;
+  std::unique_ptr<ViewportPanel> viewport_panel_;
+};
+
+}  // namespace
+
+StudioRunResult runStudio(StudioModel& model, const StudioOptions& options) {
+  options.check();
+  render::ContextOptions copts;
+  copts.width = options.width_px;
+  copts.height = options.height_px;
+  copts.title = "Facet Studio";
+  copts.visible = true;
+  copts.vsync = true;
+  const std::unique_ptr<render::GlContext> ctx = render::createGlContext(options.backend, copts);
+  Session session(model, options, *ctx);  // destroyed (with all GL objects) before ctx
+  return session.run();
+}
+
+}  // namespace facet::ui

@@ -156,7 +156,11 @@ class Session {
   }
   ~Session() {
     // GL objects first, then ImGui's renderer, while the context is current.
-    ctx_.makeCurrent();
+    try {
+      ctx_.makeCurrent();
+    } catch (const std::exception&) {
+      // A lost context frees its objects with it; nothing better to do here.
+    }
     viewport_panel_.reset();
     frame_panel_.reset();
     ui_target_.reset();
@@ -217,7 +221,7 @@ class Session {
         glFinish();  // count the frame's real cost in the headless frame rate
       // Work per frame without the idle wait: what the status bar reports.
       const double work_ms = std::chrono::duration<double, std::milli>(Clock::now() - now).count();
-      status_.ui_frame_ms = status_.ui_frame_ms == 0 ? work_ms : 0.9 * status_.ui_frame_ms + 0.1 * work_ms;
+      status_.ui_frame_ms = status_.ui_frame_ms == 0 ? work_ms : 0.8 * status_.ui_frame_ms + 0.2 * work_ms;
       ++result.frames_rendered;
       if (last) break;
     }

@@ -48,7 +48,9 @@ bool imageWithHover(const render::Texture2D* tex, ImVec2 size_px, int image_cols
 void placeholder(ImVec2 size_px, const char* text) {
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
   ImDrawList* dl = ImGui::GetWindowDrawList();
-  dl->AddRectFilled(p0, ImVec2(p0.x + size_px.x, p0.y + size_px.y), IM_COL32(24, 26, 30, 255));
+  const ImVec2 p1(p0.x + size_px.x, p0.y + size_px.y);
+  dl->AddRectFilled(p0, p1, IM_COL32(32, 35, 41, 255));
+  dl->AddRect(p0, p1, IM_COL32(52, 56, 64, 255));
   const ImVec2 ts = ImGui::CalcTextSize(text);
   dl->AddText(ImVec2(p0.x + (size_px.x - ts.x) / 2, p0.y + (size_px.y - ts.y) / 2),
               ImGui::GetColorU32(dimTextColor()), text);
@@ -123,7 +125,7 @@ void FramePanel::draw(StudioModel& model) {
     int u, v;
     imageWithHover(color_tex_.get(), img_size, color_tex_->width(), color_tex_->height(), &u, &v);
   } else {
-    placeholder(img_size, f ? "no colour image" : "no frame");
+    placeholder(img_size, f ? "no colour image" : "frame not readable");
   }
   ImGui::TextColored(dimTextColor(), "colour");
   ImGui::EndGroup();
@@ -141,7 +143,7 @@ void FramePanel::draw(StudioModel& model) {
         ImGui::SetTooltip("u %d  v %d\n%.3f m", u, v, d_m);
     }
   } else {
-    placeholder(img_size, "no depth");
+    placeholder(img_size, f ? "no depth" : "frame not readable");
   }
   char near_s[16], far_s[16];
   std::snprintf(near_s, sizeof near_s, "%.1f m", colormap_.near_m);

@@ -140,8 +140,9 @@ void ViewportPanel::draw(StudioModel& model) {
 
   const float line_h = ImGui::GetTextLineHeight();
   if (points == 0) {
-    const char* msg = model.hasRecording() ? "This frame has no valid depth to show."
-                                           : "Open a recording to see its point cloud.";
+    const char* msg = !model.hasRecording()         ? "Open a recording to see its point cloud."
+                      : !model.frameError().empty() ? "This frame could not be read (see the Frame panel)."
+                                                    : "This frame has no valid depth to show.";
     const ImVec2 ts = ImGui::CalcTextSize(msg);
     dl->AddText(ImVec2(p0.x + (w - ts.x) / 2, p0.y + (h - ts.y) / 2), ImGui::GetColorU32(dimTextColor()),
                 msg);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   facet::cli::addRenderCommand(app);
   facet::cli::addExportCommand(app);
   facet::cli::addParamsCommand(app);
+  facet::cli::addSynthCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -5,3 +5,7 @@ add_executable(facet_bench core_bench.cpp)
 target_link_libraries(facet_bench PRIVATE facet_core benchmark::benchmark)
 target_compile_definitions(facet_bench PRIVATE FACET_DATA_DIR="${FACET_DATA_DIR}")
 target_compile_options(facet_bench PRIVATE ${FACET_WARNINGS})
+
+add_executable(facet_synth_bench synth_bench.cpp)
+target_link_libraries(facet_synth_bench PRIVATE facet_synth benchmark::benchmark_main)
+target_compile_options(facet_synth_bench PRIVATE ${FACET_WARNINGS})

@@ -19,3 +19,17 @@ target_link_libraries(facet_core
   PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs
   PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(facet_core PRIVATE ${FACET_WARNINGS})
+
+# facet_synth: the deterministic synthetic RGB-D generator (a CPU ray caster,
+# no GL, so it is exact and the same on every machine). Part of the core layer.
+add_library(facet_synth
+  synth/bvh.cpp
+  synth/building.cpp
+  synth/dataset.cpp
+  synth/scene.cpp
+  synth/scene_builder.cpp
+  synth/sensor.cpp
+  synth/texture.cpp
+)
+target_link_libraries(facet_synth PUBLIC facet_core PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_options(facet_synth PRIVATE ${FACET_WARNINGS})

@@ -27,6 +27,16 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"render.stride_px", 1, 1, 64, true,
        "Draw every N-th depth pixel in u and v (keep a 3-D view under ~150k points at 30 fps)"},
       {"render.frustum_depth_m", 0.4, 0.01, 10, false, "Length of the drawn camera frustum"},
+      {"synth.focal_px", 525, 100, 2000, false, "Synthetic sensor focal length (fx = fy; principal point at the image centre)"},
+      {"synth.min_depth_m", 0.5, 0.1, 5, false, "Synthetic depth: nothing nearer is measured"},
+      {"synth.max_depth_m", 5.0, 1, 20, false, "Synthetic depth: nothing farther is measured"},
+      {"synth.disparity_sigma_px", 0.06, 0, 1, false,
+       "Disparity noise; sigma_z = z^2 sigma_d / (f b), 0.06 px gives 1.4 mm at 1 m"},
+      {"synth.disparity_step_px", 0.125, 0, 1, false, "Disparity quantisation step (Kinect: 1/8 px; 0 = none)"},
+      {"synth.edge_dropout", 0.45, 0, 1, false, "Probability that a pixel on the near side of a depth edge is lost"},
+      {"synth.flying_pixel", 0.25, 0, 1, false, "Probability that a kept edge pixel mixes foreground and background depth"},
+      {"synth.read_noise", 1.5, 0, 20, false, "Colour read noise, 8-bit units"},
+      {"synth.queries_per_place", 1, 1, 100, true, "Queries per place and subset (bench size uses at least 5)"},
   };
   return k;
 }

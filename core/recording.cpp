@@ -104,6 +104,14 @@ void finishOpening(MutableRecording& rec, const RecordingOptions& o) {
   if (o.calibration_file) {
     rec.calib() = readCalibrationJson(*o.calibration_file, rec.calib());
     rec.notes().push_back("calibration from " + o.calibration_file->string());
+  } else {
+    // A recording may carry its own calibration (facet synth writes one).
+    std::error_code ec;
+    const fs::path own = fs::is_directory(rec.root(), ec) ? rec.root() / "calibration.json" : fs::path();
+    if (!own.empty() && fs::exists(own)) {
+      rec.calib() = readCalibrationJson(own, rec.calib());
+      rec.notes().push_back("calibration from the recording's calibration.json");
+    }
   }
   if (o.depth_units_per_m > 0) {
     rec.calib().depth_units_per_m = o.depth_units_per_m;

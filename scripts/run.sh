@@ -1,19 +1,35 @@
 #!/usr/bin/env bash
-# The main job: set up and build Facet, then describe and render a recording.
-#   scripts/run.sh [RECORDING]     default: the 7-Scenes take in ../shared/data
-# Writes out/render.png.
+# The main job: set up and build Facet, generate the embedded demo data (a
+# small synthetic building with ground truth, cached in out/synth-small until
+# the facet binary changes), describe and render it; then do the same on a
+# real recording when one is given or ../shared/data is present.
+#   scripts/run.sh [RECORDING]
+# Writes out/synth-small/ (contact_sheet.png, manifest.json, map/, queries/)
+# and out/render-synth.png, out/render.png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
+facet=build/app/facet
+mkdir -p out
+demo=out/synth-small
+if [[ ! -f $demo/manifest.json || $facet -nt $demo/manifest.json ]]; then
+  $facet synth bench --out $demo --size small --seed 1
+else
+  echo "run: $demo is up to date (delete it to regenerate)"
+fi
+echo "run: contact sheet of map and query frames: $demo/contact_sheet.png"
+$facet info $demo/map --stride 4
+$facet render $demo/map --frame 1 --out out/render-synth.png
+
 rec=${1:-../shared/data/7scenes-redkitchen-seq01}
 if [[ ! -e "$rec" ]]; then
-  echo "run: no recording at $rec; pass one: scripts/run.sh DIR (TUM, 7-Scenes, ICL-NUIM or a depth image)" >&2
-  exit 2
+  echo "run: no real recording at $rec (pass one: scripts/run.sh DIR); done with the synthetic data"
+  exit 0
 fi
 extra=()
-[[ "$(build/app/facet info "$rec" --no-scan --json | grep -c '"format": "7scenes"')" == 1 ]] &&
+if $facet info "$rec" --no-scan --json | grep -q '"format": "7scenes"'; then
   extra=(--calibration assets/calibration/7scenes-kinect.json)
-mkdir -p out
-build/app/facet info "$rec" "${extra[@]}"
-build/app/facet render "$rec" "${extra[@]}" --frame 0 --out out/render.png
-echo "run: wrote out/render.png"
+fi
+$facet info "$rec" "${extra[@]}"
+$facet render "$rec" "${extra[@]}" --frame 0 --out out/render.png
+echo "run: wrote out/render-synth.png and out/render.png"

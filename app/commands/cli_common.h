@@ -48,5 +48,6 @@ void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addParamsCommand(CLI::App& app);
+void addSynthCommand(CLI::App& app);
 
 }  // namespace facet::cli

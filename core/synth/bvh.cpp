@@ -1,12 +1,14 @@
 #include "core/synth/bvh.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 
 namespace facet::synth {
 
 namespace {
-constexpr int kLeafSize = 4;
+constexpr int kLeafSize = 2;
 constexpr int kBins = 12;
 
 float area(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
@@ -29,7 +31,12 @@ Bvh::Bvh(const std::vector<Triangle>& triangles) {
     order_[i] = i;
   }
   nodes_.reserve(std::max(1, 2 * n / kLeafSize + 1));
-  if (n > 0) build(0, n, 0);
+  if (n > 0) {
+    build(0, n, 0);
+    nodes4_.reserve(nodes_.size() / 2 + 1);
+    collapse(0);
+  }
+  nodes_.clear(), nodes_.shrink_to_fit();
   centroid_.clear(), lo_.clear(), hi_.clear();
   centroid_.shrink_to_fit(), lo_.shrink_to_fit(), hi_.shrink_to_fit();
 }
@@ -105,20 +112,7 @@ int Bvh::build(int begin, int end, int depth) {
   return index;
 }
 
-namespace {
-// Slab test against a node box; returns the entry distance or +inf on a miss.
-inline float boxEntry(const float* lo, const float* hi, const float* o, const float* inv, float t_min, float t_max) {
-  float t0 = (lo[0] - o[0]) * inv[0], t1 = (hi[0] - o[0]) * inv[0];
-  float tn = std::min(t0, t1), tf = std::max(t0, t1);
-  t0 = (lo[1] - o[1]) * inv[1], t1 = (hi[1] - o[1]) * inv[1];
-  tn = std::max(tn, std::min(t0, t1)), tf = std::min(tf, std::max(t0, t1));
-  t0 = (lo[2] - o[2]) * inv[2], t1 = (hi[2] - o[2]) * inv[2];
-  tn = std::max(tn, std::min(t0, t1)), tf = std::min(tf, std::max(t0, t1));
-  return (tn <= tf && tf >= t_min && tn <= t_max) ? tn : INFINITY;
-}
-}  // namespace
-
-bool Bvh::hitTriangle(int ti, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min, float t_max,
+__attribute__((always_inline)) inline bool Bvh::hitTriangle(int ti, const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min, float t_max,
                       float* t_out) const {
   const Tri& tri = tris_[ti];
   const Eigen::Vector3f p = d.cross(tri.e2);
@@ -137,26 +131,73 @@ bool Bvh::hitTriangle(int ti, const Eigen::Vector3f& o, const Eigen::Vector3f& d
   return true;
 }
 
+int Bvh::collapse(int b) {
+  const int index = int(nodes4_.size());
+  nodes4_.push_back({});
+  // Up to four descendants: open the largest inner one until there are four.
+  std::vector<int> kids;
+  if (nodes_[b].count > 0) kids.push_back(b);
+  else kids = {b + 1, nodes_[b].first};
+  while (kids.size() < 4) {
+    int best = -1;
+    float best_area = -1;
+    for (size_t k = 0; k < kids.size(); ++k) {
+      const Node& c = nodes_[kids[k]];
+      if (c.count > 0) continue;
+      const float a = area(c.lo, c.hi);
+      if (a > best_area) best_area = a, best = int(k);
+    }
+    if (best < 0) break;
+    const int open = kids[best];
+    kids[best] = open + 1;
+    kids.push_back(nodes_[open].first);
+  }
+  Node4 node{};
+  for (int k = 0; k < 4; ++k) {
+    node.minx[k] = node.miny[k] = node.minz[k] = 1e30f;
+    node.maxx[k] = node.maxy[k] = node.maxz[k] = -1e30f;
+    node.child[k] = 0, node.count[k] = 0;
+  }
+  node.valid = 0;
+  for (size_t k = 0; k < kids.size(); ++k) {
+    const Node& c = nodes_[kids[k]];
+    node.minx[k] = c.lo.x(), node.miny[k] = c.lo.y(), node.minz[k] = c.lo.z();
+    node.maxx[k] = c.hi.x(), node.maxy[k] = c.hi.y(), node.maxz[k] = c.hi.z();
+    node.valid |= 1 << k;
+    if (c.count > 0) node.child[k] = c.first, node.count[k] = c.count;
+  }
+  nodes4_[index] = node;
+  for (size_t k = 0; k < kids.size(); ++k)
+    if (nodes_[kids[k]].count == 0) {
+      const int child = collapse(kids[k]);
+      nodes4_[index].child[k] = child;
+    }
+  return index;
+}
+
 template <bool kAny>
 bool Bvh::traverse(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_min, float t_max, Hit* hit) const {
-  if (nodes_.empty()) return false;
-  const float inv[3] = {1.f / d.x(), 1.f / d.y(), 1.f / d.z()};
-  const float* op = o.data();
+  if (nodes4_.empty()) return false;
+  // A zero direction component would give 0 * inf = NaN in the slab test.
+  auto safe_inv = [](float x) { return 1.f / (std::fabs(x) > 1e-12f ? x : std::copysign(1e-12f, x)); };
+  const __m128 ox = _mm_set1_ps(o.x()), oy = _mm_set1_ps(o.y()), oz = _mm_set1_ps(o.z());
+  const __m128 ix = _mm_set1_ps(safe_inv(d.x())), iy = _mm_set1_ps(safe_inv(d.y())), iz = _mm_set1_ps(safe_inv(d.z()));
+  const __m128 tmin_ray = _mm_set1_ps(t_min);
   // A hit already known (from a hint) bounds the search.
   float best = hit->triangle >= 0 ? hit->t : t_max;
   bool found = hit->triangle >= 0;
-  if (boxEntry(nodes_[0].lo.data(), nodes_[0].hi.data(), op, inv, t_min, best) == INFINITY) return false;
-  // Both children are tested at their parent, the nearer is entered first
-  // and the farther kept with its entry distance, so it is skipped once a
-  // closer hit is known.
-  struct Entry { int node; float t; };
-  Entry stack[64];
+  struct Entry {
+    int ref, count;  // count > 0: a leaf starting at ref; else node ref
+    float t;
+  };
+  Entry stack[128];
   int top = 0;
-  int current = 0;
-  while (true) {
-    const Node& node = nodes_[current];
-    if (node.count > 0) {
-      for (int i = node.first; i < node.first + node.count; ++i) {
+  stack[top++] = {0, 0, -INFINITY};
+  while (top > 0) {
+    const Entry e = stack[--top];
+    if (e.t > best) continue;
+    if (e.count > 0) {
+      for (int i = e.ref; i < e.ref + e.count; ++i) {
         const int ti = order_[i];
         float t;
         if (!hitTriangle(ti, o, d, t_min, best, &t)) continue;
@@ -167,23 +208,33 @@ bool Bvh::traverse(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_m
         best = t, found = true;
         hit->t = t, hit->triangle = ti, hit->surface = tris_[ti].surface;
       }
-    } else {
-      const int a = current + 1, b = node.first;
-      const float ta = boxEntry(nodes_[a].lo.data(), nodes_[a].hi.data(), op, inv, t_min, best);
-      const float tb = boxEntry(nodes_[b].lo.data(), nodes_[b].hi.data(), op, inv, t_min, best);
-      if (ta != INFINITY && tb != INFINITY) {
-        const bool a_first = ta <= tb;
-        if (top < 64) stack[top++] = {a_first ? b : a, a_first ? tb : ta};
-        current = a_first ? a : b;
-        continue;
-      }
-      if (ta != INFINITY) { current = a; continue; }
-      if (tb != INFINITY) { current = b; continue; }
+      continue;
     }
-    // Pop the next subtree that can still hold a closer hit.
-    while (top > 0 && stack[top - 1].t > best) --top;
-    if (top == 0) break;
-    current = stack[--top].node;
+    const Node4& n = nodes4_[e.ref];
+    const __m128 t0x = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.minx), ox), ix);
+    const __m128 t1x = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.maxx), ox), ix);
+    const __m128 t0y = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.miny), oy), iy);
+    const __m128 t1y = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.maxy), oy), iy);
+    const __m128 t0z = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.minz), oz), iz);
+    const __m128 t1z = _mm_mul_ps(_mm_sub_ps(_mm_load_ps(n.maxz), oz), iz);
+    const __m128 tnear = _mm_max_ps(_mm_max_ps(_mm_min_ps(t0x, t1x), _mm_min_ps(t0y, t1y)),
+                                    _mm_max_ps(_mm_min_ps(t0z, t1z), tmin_ray));
+    const __m128 tfar = _mm_min_ps(_mm_min_ps(_mm_max_ps(t0x, t1x), _mm_max_ps(t0y, t1y)),
+                                   _mm_min_ps(_mm_max_ps(t0z, t1z), _mm_set1_ps(best)));
+    const int mask = _mm_movemask_ps(_mm_cmple_ps(tnear, tfar)) & n.valid;
+    if (!mask) continue;
+    alignas(16) float tn[4];
+    _mm_store_ps(tn, tnear);
+    // Push the hit children farthest first, so the nearest is popped next.
+    int lanes[4], count = 0;
+    for (int k = 0; k < 4; ++k)
+      if (mask & (1 << k)) lanes[count++] = k;
+    for (int a = 1; a < count; ++a)
+      for (int b2 = a; b2 > 0 && tn[lanes[b2]] > tn[lanes[b2 - 1]]; --b2) std::swap(lanes[b2], lanes[b2 - 1]);
+    for (int k = 0; k < count && top < 128; ++k) {
+      const int lane = lanes[k];
+      stack[top++] = {n.child[lane], n.count[lane], tn[lane]};
+    }
   }
   return found;
 }

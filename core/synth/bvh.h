@@ -29,7 +29,7 @@ class Bvh {
   // `*hint` (in/out) is the last occluder found for similar rays.
   bool occluded(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float t_min,
                 float t_max, int* hint = nullptr) const;
-  size_t nodeCount() const { return nodes_.size(); }
+  size_t nodeCount() const { return nodes4_.size(); }
 
  private:
   struct Node {
@@ -38,6 +38,15 @@ class Bvh {
     int count;   // leaf: triangle count (> 0); inner: 0
     int axis;    // inner: the split axis (children ordered along it)
   };
+  // The binary SAH tree is collapsed into a 4-wide tree whose child boxes
+  // are tested together with SSE: fewer, cheaper steps per ray.
+  struct Node4 {
+    alignas(16) float minx[4], miny[4], minz[4], maxx[4], maxy[4], maxz[4];
+    int child[4];  // inner: node index; leaf: first index into order_
+    int count[4];  // leaf: triangle count; inner: 0
+    int valid;     // bit mask of the lanes in use
+  };
+  int collapse(int binary_node);
   struct Tri {  // pre-baked for intersection
     Eigen::Vector3f a, e1, e2;
     int surface;
@@ -51,7 +60,8 @@ class Bvh {
 
   std::vector<Tri> tris_;
   std::vector<int> order_;
-  std::vector<Node> nodes_;
+  std::vector<Node> nodes_;  // binary tree, build time only
+  std::vector<Node4> nodes4_;
   std::vector<Eigen::Vector3f> centroid_, lo_, hi_;  // build-time only
 };
 

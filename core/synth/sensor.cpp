@@ -1,6 +1,7 @@
 #include "core/synth/sensor.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <thread>
 
@@ -96,13 +97,21 @@ SensorFrame renderSensorFrame(const Scene& scene, const Bvh& bvh, const Eigen::I
   const float cos_full = std::cos(s.grazing_full_deg * float(M_PI / 180));
   const float half_diag2 = float(0.25 * (double(W) * W + double(H) * H));
   static const SrgbTable srgb;
+  // Colour noise sigma per 8-bit level: read noise plus shot noise.
+  float sigma_of_level[257];
+  for (int i = 0; i <= 256; ++i) sigma_of_level[i] = std::sqrt(s.read_noise * s.read_noise + s.shot_noise * s.shot_noise * float(i));
 
   auto rows = [&](auto&& fn) {
-    // Interleaved rows balance the work; the result does not depend on it.
+    // Rows are handed out one at a time, so a slower core simply takes
+    // fewer; each row's result does not depend on which thread ran it.
     const int n = std::max(1, threads);
+    std::atomic<int> next{0};
+    auto work = [&] {
+      for (int v; (v = next.fetch_add(1, std::memory_order_relaxed)) < H;) fn(v);
+    };
     std::vector<std::thread> pool;
-    for (int t = 1; t < n; ++t) pool.emplace_back([&, t] { for (int v = t; v < H; v += n) fn(v); });
-    for (int v = 0; v < H; v += n) fn(v);
+    for (int t = 1; t < n; ++t) pool.emplace_back(work);
+    work();
     for (auto& th : pool) th.join();
   };
 
@@ -180,11 +189,12 @@ SensorFrame renderSensorFrame(const Scene& scene, const Bvh& bvh, const Eigen::I
       const float du = float(u - s.K.cx), dv = float(v - s.K.cy);
       const float vig = 1.f - s.vignetting * (du * du + dv * dv) / half_diag2;
       const Eigen::Vector3f c = a.cwiseProduct(irradiance) * (s.exposure * vig);
+      const uint64_t pixel_key = hash(key, kColorNoise, uint64_t(v) * W + u) * 4;
       for (int k = 0; k < 3; ++k) {
         float val = srgb(c[2 - k]);  // BGR order
         if (s.noise) {
-          const float sigma = std::sqrt(s.read_noise * s.read_noise + s.shot_noise * s.shot_noise * val);
-          val += sigma * gaussianFast(hash(key, kColorNoise, (uint64_t(v) * W + u) * 3 + k));
+          const float sigma = sigma_of_level[std::clamp(int(val), 0, 256)];
+          val += sigma * gaussianFast(mix64(pixel_key + uint64_t(k)));
         }
         bgr[k] = uint8_t(std::clamp(val, 0.f, 255.f) + 0.5f);
       }
@@ -237,7 +247,7 @@ SensorFrame renderSensorFrame(const Scene& scene, const Bvh& bvh, const Eigen::I
           }
         }
         // Disparity noise and quantisation.
-        float disparity = fb / z + s.disparity_sigma_px * gaussian(hash(key, kDisparity, pix));
+        float disparity = fb / z + s.disparity_sigma_px * gaussianFast(hash(key, kDisparity, pix));
         if (s.disparity_step_px > 0) disparity = std::round(disparity / s.disparity_step_px) * s.disparity_step_px;
         if (disparity <= 0) {
           raw = 0;

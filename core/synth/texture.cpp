@@ -75,7 +75,7 @@ Eigen::Vector3f albedo(const Material& m, float u, float v) {
       return mixc(m.base_rgb, m.second_rgb, 0.35f * weave + 0.3f * n);
     }
     case Pattern::kNoise: {
-      const float n = fbm(x, y, m.seed, 4);
+      const float n = fbm(x, y, m.seed, 3);
       return mixc(m.base_rgb, m.second_rgb, n);
     }
     case Pattern::kPicture: {

@@ -327,7 +327,8 @@ BuildingPlan makeBuildingPlan(uint64_t seed, const BuildingOptions& o) {
       // Twins keep the door at the same place relative to the room.
       Rng door_rng(layout_seed[side * n + i] ^ 0xd00d);
       const float door_at = float(door_rng.uniform(0.5, std::max(0.6, double(x1 - x0) - kDoorWidth - 0.5)));
-      Opening door{door_at, door_at + kDoorWidth, 0.f, kDoorHeight, false, float(door_rng.uniform(1.2, 1.55))};
+      // Doors open into the room: north rooms lie left of the wall, south rooms right.
+      Opening door{door_at, door_at + kDoorWidth, 0.f, kDoorHeight, false, float(door_rng.uniform(1.2, 1.55)), side == 1};
       // Walking +x, the left side is +y: north rooms lie left, south rooms right.
       if (side == 1) wall({x0, y}, {x1, y}, kInnerWall, r.wall_material, corridor_wall, {door});
       else wall({x0, y}, {x1, y}, kInnerWall, corridor_wall, r.wall_material, {door});
@@ -479,7 +480,15 @@ BuildingPlan applyVariant(const BuildingPlan& plan, const Variant& v) {
       for (int k = 0; k < people; ++k) {
         Item person;
         person.kind = ItemKind::kPerson;
-        person.position = {float(rng.uniform(r.lo.x() + 0.5, r.hi.x() - 0.5)), float(rng.uniform(r.lo.y() + 0.5, r.hi.y() - 0.5)), 0.f};
+        // People stand in the room, but not right on a viewpoint (a query
+        // camera there would see nothing but a shirt).
+        for (int attempt = 0; attempt < 12; ++attempt) {
+          person.position = {float(rng.uniform(r.lo.x() + 0.5, r.hi.x() - 0.5)), float(rng.uniform(r.lo.y() + 0.5, r.hi.y() - 0.5)), 0.f};
+          bool clear = true;
+          for (const Place& pl : p.places)
+            clear &= (pl.position_m.head<2>() - person.position.head<2>()).norm() > 1.2f;
+          if (clear) break;
+        }
         person.yaw_rad = float(rng.uniform(-M_PI, M_PI));
         person.size_m = {0.5f, 0.3f, float(rng.uniform(1.6, 1.9))};
         person.dynamic = true;

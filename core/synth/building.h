@@ -39,6 +39,7 @@ struct Opening {  // a door or window hole in a wall, along the wall
   float bottom_m, top_m;   // height
   bool window;
   float door_angle_rad = 1.4f;  // doors: 0 closed, ~1.57 open against the wall
+  bool swing_left = true;       // doors open towards the wall's left side (into the room)
 };
 
 struct Wall {

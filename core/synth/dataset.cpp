@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -211,6 +212,7 @@ BenchSummary writeBenchmark(const fs::path& out, const BenchOptions& o, const Be
   summary.places = int(plan.places.size());
   summary.map_places = map_places;
   std::vector<cv::Mat> sheet_map, sheet_queries;
+  std::set<int> sheet_rooms;
 
   // The map: every in-map place, with its extra yaws (a wider field of view).
   {
@@ -223,7 +225,8 @@ BenchSummary writeBenchmark(const fs::path& out, const BenchOptions& o, const Be
         const Eigen::Isometry3f T = cameraPose(p.position_m, yaws[k], p.pitch_rad);
         const SensorFrame f = renderSensorFrame(scene, bvh, T, o.sensor, hash(o.seed, 0x3a9, uint64_t(p.id) * 16 + k), o.threads);
         map.add(f, T, p.id, p.room, int(k), scene);
-        if (k == 0 && sheet_map.size() < 6)
+        // One tile per room, so the sheet shows the building's variety.
+        if (k == 0 && sheet_map.size() < 6 && sheet_rooms.insert(p.room).second)
           sheet_map.push_back(tile(f, "map: place " + std::to_string(p.id) + " (" + roomKindName(plan.rooms[p.room].kind) + ")", o.sensor.depth_units_per_m));
         ++summary.map_frames;
         tick("map");

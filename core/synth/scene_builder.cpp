@@ -125,10 +125,11 @@ void addWall(Scene& scene, const BuildingPlan& plan, const Wall& w) {
       scene.addBox({p.x(), p.y(), 0.5f * (o.top_m + fw)}, yaw, {0.5f * fw, ft, 0.5f * (o.top_m + fw)}, plan.frame_material, frame, true);
     const Eigen::Vector2f hc = 0.5f * (a2 + b2);
     scene.addBox({hc.x(), hc.y(), o.top_m + 0.5f * fw}, yaw, {0.5f * (o.to_m - o.from_m), ft, 0.5f * fw}, plan.frame_material, frame, true);
-    // Door leaf hinged at the opening's start, swung towards the left side.
+    // Door leaf hinged at the opening's start, swung towards the room side.
     const float width = o.to_m - o.from_m - 0.01f;
-    const Eigen::Vector2f hinge = a2 + left * (0.5f * w.thickness_m);
-    const Eigen::Vector2f dir = std::cos(o.door_angle_rad) * d2 + std::sin(o.door_angle_rad) * left;
+    const Eigen::Vector2f side = o.swing_left ? left : Eigen::Vector2f(-left);
+    const Eigen::Vector2f hinge = a2 + side * (0.5f * w.thickness_m);
+    const Eigen::Vector2f dir = std::cos(o.door_angle_rad) * d2 + std::sin(o.door_angle_rad) * side;
     const Eigen::Vector2f perp(-dir.y(), dir.x());
     const Eigen::Vector2f c = hinge + dir * (0.5f * width) + perp * 0.021f;
     scene.addBox({c.x(), c.y(), 0.5f * (o.top_m - 0.01f)}, std::atan2(dir.y(), dir.x()), {0.5f * width, 0.02f, 0.5f * (o.top_m - 0.01f)},

@@ -101,16 +101,22 @@ namespace detail {
 
 void finishOpening(MutableRecording& rec, const RecordingOptions& o) {
   if (rec.frames().empty()) throw InputError(rec.root(), "the recording has no frames");
+  // A calibration file overrides what the format assumed: drop those notes.
+  auto replaceIntrinsicsNote = [&](const std::string& source) {
+    auto& n = rec.notes();
+    n.erase(std::remove_if(n.begin(), n.end(), [](const std::string& s) { return s.rfind("intrinsics:", 0) == 0; }), n.end());
+    n.push_back("intrinsics: " + source);
+  };
   if (o.calibration_file) {
     rec.calib() = readCalibrationJson(*o.calibration_file, rec.calib());
-    rec.notes().push_back("calibration from " + o.calibration_file->string());
+    replaceIntrinsicsNote("calibration from " + o.calibration_file->string());
   } else {
     // A recording may carry its own calibration (facet synth writes one).
     std::error_code ec;
     const fs::path own = fs::is_directory(rec.root(), ec) ? rec.root() / "calibration.json" : fs::path();
     if (!own.empty() && fs::exists(own)) {
       rec.calib() = readCalibrationJson(own, rec.calib());
-      rec.notes().push_back("calibration from the recording's calibration.json");
+      replaceIntrinsicsNote("the recording's calibration.json");
     }
   }
   if (o.depth_units_per_m > 0) {

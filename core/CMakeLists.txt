@@ -33,3 +33,12 @@ add_library(facet_synth
 )
 target_link_libraries(facet_synth PUBLIC facet_core PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(facet_synth PRIVATE ${FACET_WARNINGS})
+
+# facet_features: per-frame features (depth noise model, planar segments).
+# Core layer: Eigen and OpenCV only.
+add_library(facet_features
+  features/depth_noise.cpp
+  features/planes.cpp
+)
+target_link_libraries(facet_features PUBLIC facet_core)
+target_compile_options(facet_features PRIVATE ${FACET_WARNINGS})

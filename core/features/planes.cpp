@@ -1,0 +1,493 @@
+// PlaneSegmenter: see planes.h for the method. All buffers are members sized
+// in resize(); run() allocates only when the image size changes or the number
+// of segments exceeds any previous frame's.
+#include "core/features/planes.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace facet::features {
+
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+Eigen::Matrix3d momentsToMatrix(const double* ss) {
+  Eigen::Matrix3d m;
+  m << ss[0], ss[1], ss[2], ss[1], ss[3], ss[4], ss[2], ss[4], ss[5];
+  return m;
+}
+
+}  // namespace
+
+void PlaneSegmenterOptions::Check() const {
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("plane segmenter: ") + what);
+  };
+  need(cell_size_px >= 4 && cell_size_px <= 128, "cell_size_px must be in [4, 128]");
+  need(min_cell_valid_fraction > 0 && min_cell_valid_fraction <= 1,
+       "min_cell_valid_fraction must be in (0, 1]");
+  need(cell_residual_sigmas > 0 && cell_residual_floor_m >= 0, "cell residual bounds must be positive");
+  need(grow_max_angle_deg > 0 && grow_max_angle_deg < 90, "grow_max_angle_deg must be in (0, 90)");
+  need(grow_distance_sigmas > 0 && grow_offset_sigmas > 0, "growing sigmas must be > 0");
+  need(merge_gap_cells >= 0 && merge_gap_cells <= 8, "merge_gap_cells must be in [0, 8]");
+  need(merge_angle_deg > 0 && merge_angle_deg < 90, "merge_angle_deg must be in (0, 90)");
+  need(pixel_distance_sigmas > 0 && pixel_distance_floor_m >= 0, "pixel distance bounds must be positive");
+  need(min_pixels >= 3, "min_pixels must be >= 3");
+  need(covariance_inflation > 0, "covariance_inflation must be > 0");
+  noise.Check();
+}
+
+PlaneSegmenter::PlaneSegmenter(const PinholeIntrinsics& K, const PlaneSegmenterOptions& options)
+    : K_(K), opt_(options), noise_(K, options.noise) {
+  opt_.Check();
+  resize(K.width, K.height);
+}
+
+void PlaneSegmenter::resize(int width, int height) {
+  width_ = std::max(width, 0), height_ = std::max(height, 0);
+  cells_x_ = width_ / opt_.cell_size_px, cells_y_ = height_ / opt_.cell_size_px;
+  const size_t cells = size_t(cells_x_) * size_t(cells_y_);
+  cell_sums_.assign(cells, Sums{});
+  cell_fit_.assign(cells, Fit{});
+  cell_planar_.assign(cells, 0);
+  cell_region_.assign(cells, -1);
+  cell_order_.clear(), cell_order_.reserve(cells);
+  queue_.clear(), queue_.reserve(cells);
+  region_sums_.clear(), region_sums_.reserve(cells);
+  region_fit_.clear(), region_fit_.reserve(cells);
+  region_parent_.clear(), region_parent_.reserve(cells);
+  region_cells_.clear(), region_cells_.reserve(cells);
+  region_segment_.clear(), region_segment_.reserve(cells);
+  cell_candidates_.assign(cells * 10, -1);
+  cell_interior_.assign(cells, 0);
+  cell_aux_.assign(cells, Sums{});
+  seg_origin_.reserve(cells), seg_weighted_.reserve(cells), seg_fit_.reserve(cells),
+      seg_remap_.reserve(cells);
+  pixel_planes_.reserve(cells);
+}
+
+PlaneSegmenter::Fit PlaneSegmenter::fitPlane(const Sums& s, bool accurate) {
+  Fit f;
+  if (s.n < 3) return f;
+  const Eigen::Vector3d mean(s.s[0] / s.n, s.s[1] / s.n, s.s[2] / s.n);
+  const Eigen::Matrix3d C = momentsToMatrix(s.ss) / s.n - mean * mean.transpose();
+  if (!C.allFinite()) return f;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  // The closed form is ~10x faster and good enough for 256-point cells; the
+  // iterative solver keeps the full precision for the final segment fit.
+  if (accurate)
+    es.compute(C);
+  else
+    es.computeDirect(C);
+  if (es.info() != Eigen::Success) return f;
+  f.n = es.eigenvectors().col(0);
+  if (f.n.dot(mean) > 0) f.n = -f.n;  // face the camera
+  f.centroid = mean;
+  f.rho = f.n.dot(mean);
+  f.rms = std::sqrt(std::max(es.eigenvalues()(0), 0.0));
+  f.lambda_mid = std::max(es.eigenvalues()(1), 0.0);
+  f.major = es.eigenvectors().col(2);
+  f.ok = f.n.allFinite() && f.lambda_mid > 0;
+  return f;
+}
+
+double PlaneSegmenter::rmsToPlane(const Sums& s, const Eigen::Vector3d& n, double rho) {
+  if (s.n <= 0) return 0;
+  // mean of (n.p - rho)^2 = (n^T S2 n - 2 rho n.S1 + N rho^2) / N
+  const Eigen::Vector3d s1(s.s[0], s.s[1], s.s[2]);
+  const double msd = (n.dot(momentsToMatrix(s.ss) * n) - 2 * rho * n.dot(s1)) / s.n + rho * rho;
+  return std::sqrt(std::max(msd, 0.0));
+}
+
+double PlaneSegmenter::sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
+  return std::sqrt(noise_.varianceAlong(p, n));
+}
+
+int PlaneSegmenter::findRoot(int r) {
+  while (region_parent_[size_t(r)] != r) {
+    region_parent_[size_t(r)] = region_parent_[size_t(region_parent_[size_t(r)])];  // path halving
+    r = region_parent_[size_t(r)];
+  }
+  return r;
+}
+
+void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
+  const int C = opt_.cell_size_px;
+  const double min_valid = opt_.min_cell_valid_fraction * C * C;
+  for (int cy = 0; cy < cells_y_; ++cy)
+    for (int cx = 0; cx < cells_x_; ++cx) {
+      const size_t c = size_t(cy) * cells_x_ + cx;
+      Sums s;
+      for (int v = cy * C; v < (cy + 1) * C; ++v) {
+        const float* p = cloud.at(cx * C, v);
+        for (int i = 0; i < C; ++i, p += 3)
+          if (p[2] == p[2]) s.add(p);  // NaN marks invalid
+      }
+      cell_sums_[c] = s;
+      cell_region_[c] = -1;
+      cell_planar_[c] = 0;
+      if (s.n < min_valid) continue;
+      const Fit f = fitPlane(s, false);
+      cell_fit_[c] = f;
+      if (!f.ok) continue;
+      // Planar when the spread along the normal is what the sensor noise at
+      // this depth and incidence explains.
+      const double sigma = sigmaAlong(f.centroid, f.n);
+      cell_planar_[c] = f.rms <= opt_.cell_residual_sigmas * sigma + opt_.cell_residual_floor_m;
+    }
+}
+
+void PlaneSegmenter::growRegions() {
+  region_sums_.clear(), region_fit_.clear(), region_parent_.clear(), region_cells_.clear();
+  cell_order_.clear();
+  for (size_t c = 0; c < cell_planar_.size(); ++c)
+    if (cell_planar_[c]) cell_order_.push_back(int(c));
+  // Most planar (relative to its noise) first, so seeds sit inside surfaces.
+  std::sort(cell_order_.begin(), cell_order_.end(), [this](int a, int b) {
+    return cell_fit_[size_t(a)].rms < cell_fit_[size_t(b)].rms ||
+           (cell_fit_[size_t(a)].rms == cell_fit_[size_t(b)].rms && a < b);
+  });
+  const double cos_max = std::cos(opt_.grow_max_angle_deg * kDegToRad);
+  for (int seed : cell_order_) {
+    if (cell_region_[size_t(seed)] >= 0) continue;
+    const int r = int(region_sums_.size());
+    region_sums_.push_back(cell_sums_[size_t(seed)]);
+    region_fit_.push_back(cell_fit_[size_t(seed)]);
+    region_parent_.push_back(r);
+    region_cells_.push_back(1);
+    cell_region_[size_t(seed)] = r;
+    queue_.clear();
+    queue_.push_back(seed);
+    for (size_t qi = 0; qi < queue_.size(); ++qi) {
+      const int c = queue_[qi];
+      const int cx = c % cells_x_, cy = c / cells_x_;
+      const int nbs[4][2] = {{cx - 1, cy}, {cx + 1, cy}, {cx, cy - 1}, {cx, cy + 1}};
+      for (const auto& nb : nbs) {
+        if (nb[0] < 0 || nb[1] < 0 || nb[0] >= cells_x_ || nb[1] >= cells_y_) continue;
+        const size_t k = size_t(nb[1]) * cells_x_ + nb[0];
+        if (!cell_planar_[k] || cell_region_[k] >= 0) continue;
+        const Fit& fc = cell_fit_[k];
+        const Fit& fr = region_fit_[size_t(r)];
+        if (fr.n.dot(fc.n) < cos_max) continue;
+        const double sigma = sigmaAlong(fc.centroid, fr.n);
+        if (rmsToPlane(cell_sums_[k], fr.n, fr.rho) >
+            opt_.grow_distance_sigmas * sigma + opt_.cell_residual_floor_m)
+          continue;
+        // The RMS test alone lets a parallel step of ~2 sigma pass; the cell's
+        // mean is much better determined than one point, so test it tighter.
+        if (std::abs(fr.n.dot(fc.centroid) - fr.rho) >
+            opt_.grow_offset_sigmas * sigma + opt_.cell_residual_floor_m)
+          continue;
+        cell_region_[k] = r;
+        region_sums_[size_t(r)].add(cell_sums_[k]);
+        ++region_cells_[size_t(r)];
+        const Fit nf = fitPlane(region_sums_[size_t(r)], false);
+        if (nf.ok) region_fit_[size_t(r)] = nf;
+        queue_.push_back(int(k));
+      }
+    }
+  }
+}
+
+void PlaneSegmenter::mergeRegions() {
+  const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
+  auto compatible = [&](int a, int b) {
+    const Fit& fa = region_fit_[size_t(a)];
+    const Fit& fb = region_fit_[size_t(b)];
+    if (fa.n.dot(fb.n) < cos_merge) return false;
+    // Each region's points against the other's plane, as in growing.
+    const double ta = opt_.grow_distance_sigmas * sigmaAlong(fb.centroid, fa.n) + opt_.cell_residual_floor_m;
+    const double tb = opt_.grow_distance_sigmas * sigmaAlong(fa.centroid, fb.n) + opt_.cell_residual_floor_m;
+    if (rmsToPlane(region_sums_[size_t(b)], fa.n, fa.rho) > ta ||
+        rmsToPlane(region_sums_[size_t(a)], fb.n, fb.rho) > tb)
+      return false;
+    const double oa = opt_.grow_offset_sigmas * sigmaAlong(fb.centroid, fa.n) + opt_.cell_residual_floor_m;
+    const double ob = opt_.grow_offset_sigmas * sigmaAlong(fa.centroid, fb.n) + opt_.cell_residual_floor_m;
+    return std::abs(fa.n.dot(fb.centroid) - fa.rho) <= oa && std::abs(fb.n.dot(fa.centroid) - fb.rho) <= ob;
+  };
+  for (int cy = 0; cy < cells_y_; ++cy)
+    for (int cx = 0; cx < cells_x_; ++cx) {
+      const size_t c = size_t(cy) * cells_x_ + cx;
+      if (cell_region_[c] < 0) continue;
+      // Forward half of the (2 g + 1)^2 window: the neighbours, and across
+      // gaps of merge_gap_cells cells (shelf boards in front of a back panel, a
+      // table leg in front of a wall).
+      const int g = opt_.merge_gap_cells + 1;
+      for (int dy = 0; dy <= g; ++dy)
+        for (int dx = -g; dx <= g; ++dx) {
+          if (dy == 0 && dx <= 0) continue;
+          const int nx = cx + dx, ny = cy + dy;
+          if (nx < 0 || nx >= cells_x_ || ny >= cells_y_) continue;
+          const size_t k = size_t(ny) * cells_x_ + nx;
+          if (cell_region_[k] < 0) continue;
+          const int a = findRoot(cell_region_[c]), b = findRoot(cell_region_[k]);
+          if (a == b || !compatible(a, b)) continue;
+          const int keep = std::min(a, b), gone = std::max(a, b);
+          region_parent_[size_t(gone)] = keep;
+          region_sums_[size_t(keep)].add(region_sums_[size_t(gone)]);
+          region_cells_[size_t(keep)] += region_cells_[size_t(gone)];
+          const Fit nf = fitPlane(region_sums_[size_t(keep)], false);
+          if (nf.ok) region_fit_[size_t(keep)] = nf;
+        }
+    }
+}
+
+void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
+  // Root regions -> candidate segments.
+  region_segment_.assign(region_parent_.size(), -1);
+  seg_fit_.clear();
+  for (size_t r = 0; r < region_parent_.size(); ++r)
+    if (findRoot(int(r)) == int(r)) {
+      region_segment_[r] = int(seg_fit_.size());
+      seg_fit_.push_back(region_fit_[r]);
+    }
+  seg_weighted_.assign(seg_fit_.size(), Weighted{});
+  for (auto& w : seg_weighted_) w.u0 = width_, w.v0 = height_, w.u1 = -1, w.v1 = -1;
+  // Per-candidate noise terms: var along n at p = z^2 (A (n.p)^2 + B), the
+  // closed form of DepthNoiseModel::varianceAlong without the division.
+  pixel_planes_.resize(seg_fit_.size());
+  const double c = noise_.sigmaZ(1.0);
+  const double lu = noise_.options().pixel_sigma_px / K_.fx, lv = noise_.options().pixel_sigma_px / K_.fy;
+  for (size_t s = 0; s < seg_fit_.size(); ++s) {
+    const Eigen::Vector3d& n = seg_fit_[s].n;
+    pixel_planes_[s] = {n.x(),           n.y(), n.z(),
+                        seg_fit_[s].rho, c * c, lu * lu * n.x() * n.x() + lv * lv * n.y() * n.y()};
+  }
+  // Per cell: the distinct segments of its 3x3 cell neighbourhood (<= 9).
+  for (int cy = 0; cy < cells_y_; ++cy)
+    for (int cx = 0; cx < cells_x_; ++cx) {
+      int* cand = &cell_candidates_[10 * (size_t(cy) * cells_x_ + cx)];
+      int count = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= cells_x_ || y >= cells_y_) continue;
+          const int r = cell_region_[size_t(y) * cells_x_ + x];
+          if (r < 0) continue;
+          const int s = region_segment_[size_t(findRoot(r))];
+          if (std::find(cand + 1, cand + 1 + count, s) == cand + 1 + count) cand[1 + count++] = s;
+        }
+      cand[0] = count;
+      // Interior: the cell and its whole neighbourhood are one segment and
+      // the cell holds no pixels beyond the grid. Its inliers' moments then
+      // come from the cell's sums (weighted at the cell's centroid) instead
+      // of per pixel; only the few rejected pixels are summed individually.
+      const size_t c = size_t(cy) * cells_x_ + cx;
+      const bool edge = (cx + 1 == cells_x_ && width_ % opt_.cell_size_px) ||
+                        (cy + 1 == cells_y_ && height_ % opt_.cell_size_px);
+      cell_interior_[c] = !edge && count == 1 && cell_region_[c] >= 0 &&
+                          region_segment_[size_t(findRoot(cell_region_[c]))] == cand[1];
+      cell_aux_[c] = Sums{};
+    }
+  const int C = opt_.cell_size_px;
+  const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
+  const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
+  // Moments of consecutive pixels of one segment go to a local accumulator
+  // first: adding straight into seg_weighted_ chains every pixel through a
+  // store and a reload of the same memory.
+  Weighted run;
+  int run_seg = -1, v = 0;
+  auto flush = [&] {
+    if (run_seg < 0) return;
+    Weighted& a = seg_weighted_[size_t(run_seg)];
+    a.w += run.w, a.z3 += run.z3, a.count += run.count;
+    for (int i = 0; i < 3; ++i) a.wp[i] += run.wp[i], a.s[i] += run.s[i];
+    for (int i = 0; i < 6; ++i) a.wpp[i] += run.wpp[i];
+    a.u0 = std::min(a.u0, run.u0), a.u1 = std::max(a.u1, run.u1);
+    a.v0 = std::min(a.v0, v), a.v1 = std::max(a.v1, v);
+    run_seg = -1;
+  };
+  for (v = 0; v < height_; ++v) {
+    int32_t* lab = out->labels.ptr<int32_t>(v);
+    const int cy = std::min(v / C, cells_y_ - 1);
+    // Runs of pixels sharing a cell (the last cell also takes the columns
+    // beyond the cell grid), so the candidate list is looked up once per run.
+    for (int cx = 0; cx < cells_x_; ++cx) {
+      const int u_begin = cx * C, u_end = cx + 1 == cells_x_ ? width_ : u_begin + C;
+      const int* cand = &cell_candidates_[10 * (size_t(cy) * cells_x_ + cx)];
+      const int n_cand = cand[0];
+      const float* p = cloud.at(u_begin, v);
+      const size_t c = size_t(cy) * cells_x_ + cx;
+      if (n_cand == 1) {
+        // One candidate: plain sums per cell, weighted at the end (see below).
+        // Interior cells sum the few rejected pixels, the others the accepted.
+        const bool interior = cell_interior_[c];
+        const PixelPlane& f = pixel_planes_[size_t(cand[1])];
+        Sums& aux = cell_aux_[c];
+        for (int u = u_begin; u < u_end; ++u, p += 3) {
+          lab[u] = -1;
+          if (!(p[2] == p[2])) continue;
+          const double x = p[0], y = p[1], z = p[2];
+          const double np = f.nx * x + f.ny * y + f.nz * z;
+          const double d = np - f.rho;
+          const bool inlier = d * d <= k2 * z * z * (f.a * np * np + f.b) + floor2;
+          if (inlier) lab[u] = cand[1];
+          if (inlier != interior) aux.add(p);
+        }
+        continue;
+      }
+      for (int u = u_begin; u < u_end; ++u, p += 3) {
+        lab[u] = -1;
+        if (n_cand == 0 || !(p[2] == p[2])) continue;
+        const double x = p[0], y = p[1], z = p[2];
+        int best = -1;
+        double best_d2 = 0, best_var = 0;
+        for (int i = 1; i <= n_cand; ++i) {
+          const PixelPlane& f = pixel_planes_[size_t(cand[i])];
+          const double np = f.nx * x + f.ny * y + f.nz * z;
+          const double d = np - f.rho;
+          const double d2 = d * d;
+          const double var = z * z * (f.a * np * np + f.b);
+          if (d2 > k2 * var + floor2) continue;
+          if (best < 0 || d2 < best_d2) best = cand[i], best_d2 = d2, best_var = var;
+        }
+        if (best < 0) continue;
+        lab[u] = best;
+        // Weighted moments in the same pass, weights 1 / sigma_n^2 from the
+        // region's plane (the refit moves the normal by well under a degree,
+        // which changes the weights negligibly). Pixels in a row-run of one
+        // segment are consecutive, so run.u0 / u1 are its first / last.
+        if (best != run_seg) {
+          flush();
+          run = Weighted{};
+          run.u0 = u, run_seg = best;
+        }
+        const double w = double(1.0f / float(best_var));  // float: the weight needs no more, and is faster
+        const double wx = w * x, wy = w * y, wz = w * z;
+        run.w += w;
+        run.wp[0] += wx, run.wp[1] += wy, run.wp[2] += wz;
+        run.wpp[0] += wx * x, run.wpp[1] += wx * y, run.wpp[2] += wx * z;
+        run.wpp[3] += wy * y, run.wpp[4] += wy * z, run.wpp[5] += wz * z;
+        run.z3 += z * z * z;
+        run.s[0] += x, run.s[1] += y, run.s[2] += z;
+        ++run.count;
+        run.u1 = u;
+      }
+    }
+    flush();
+  }
+  // Single-candidate cells: the inliers' sums (interior: cell sums minus the
+  // rejected) with the weight at their centroid.
+  for (int cy = 0; cy < cells_y_; ++cy)
+    for (int cx = 0; cx < cells_x_; ++cx) {
+      const size_t c = size_t(cy) * cells_x_ + cx;
+      if (cell_candidates_[10 * c] != 1) continue;
+      const int s = cell_candidates_[10 * c + 1];
+      Sums in = cell_aux_[c];
+      if (cell_interior_[c]) {
+        const Sums& rej = cell_aux_[c];
+        in = cell_sums_[c];
+        in.n -= rej.n;
+        for (int i = 0; i < 3; ++i) in.s[i] -= rej.s[i];
+        for (int i = 0; i < 6; ++i) in.ss[i] -= rej.ss[i];
+      }
+      if (in.n <= 0) continue;
+      const PixelPlane& f = pixel_planes_[size_t(s)];
+      const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
+      const double np = f.nx * x + f.ny * y + f.nz * z;
+      const double w = 1.0 / (z * z * (f.a * np * np + f.b));
+      Weighted& a = seg_weighted_[size_t(s)];
+      a.w += w * in.n;
+      for (int i = 0; i < 3; ++i) a.wp[i] += w * in.s[i], a.s[i] += in.s[i];
+      for (int i = 0; i < 6; ++i) a.wpp[i] += w * in.ss[i];
+      // sum z^3 to second order about the mean: N zm^3 + 3 zm sum (z - zm)^2
+      a.z3 += in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0);
+      a.count += int(in.n);
+      // The cell's rectangle (the last column / row also holds the pixels beyond the grid).
+      a.u0 = std::min(a.u0, cx * C), a.u1 = std::max(a.u1, cx + 1 == cells_x_ ? width_ - 1 : cx * C + C - 1);
+      a.v0 = std::min(a.v0, cy * C), a.v1 = std::max(a.v1, cy + 1 == cells_y_ ? height_ - 1 : cy * C + C - 1);
+    }
+}
+
+void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
+  // Drop small segments (and any whose fit degenerates), renumbering the rest.
+  seg_remap_.assign(seg_fit_.size(), -1);
+  seg_origin_.resize(seg_fit_.size());
+  int kept = 0;
+  bool dropped = false;
+  for (size_t s = 0; s < seg_fit_.size(); ++s) {
+    if (seg_weighted_[s].count >= opt_.min_pixels && seg_weighted_[s].w > 0) {
+      seg_remap_[s] = kept;
+      seg_origin_[size_t(kept)] = int(s);
+      if (int(s) != kept) seg_weighted_[size_t(kept)] = seg_weighted_[s];
+      ++kept;
+    } else if (seg_weighted_[s].count > 0) {
+      dropped = true;
+    }
+  }
+  if (dropped || kept != int(seg_fit_.size()))
+    for (int v = 0; v < height_; ++v) {
+      int32_t* lab = out->labels.ptr<int32_t>(v);
+      for (int u = 0; u < width_; ++u)
+        if (lab[u] >= 0) lab[u] = seg_remap_[size_t(lab[u])];
+    }
+  out->segments.resize(size_t(kept));
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  for (int s = 0; s < kept; ++s) {
+    const Weighted& a = seg_weighted_[size_t(s)];
+    PlaneSegment& seg = out->segments[size_t(s)];
+    // Weighted PCA: the plane minimising sum_i w_i (n . p_i - rho)^2.
+    const Eigen::Vector3d wp(a.wp[0], a.wp[1], a.wp[2]);
+    const Eigen::Matrix3d wpp = momentsToMatrix(a.wpp);
+    const Eigen::Vector3d mu = wp / a.w;
+    es.compute(wpp / a.w - mu * mu.transpose());
+    Eigen::Vector3d n = es.eigenvectors().col(0);
+    if (es.info() != Eigen::Success || !n.allFinite()) n = seg_fit_[size_t(seg_origin_[size_t(s)])].n;
+    if (n.dot(mu) > 0) n = -n;
+    Eigen::Vector3d ex = es.eigenvectors().col(2);
+    ex = (ex - ex.dot(n) * n).normalized();
+    if (!ex.allFinite()) ex = n.unitOrthogonal();
+    seg.n_camera = n;
+    seg.rho_m = n.dot(mu);
+    seg.centroid_camera_m = Eigen::Vector3d(a.s[0], a.s[1], a.s[2]) / a.count;
+    seg.pixel_count = a.count;
+    seg.area_m2 = a.z3 / (std::abs(seg.rho_m) * K_.fx * K_.fy);  // dA = z^3 / (|rho| fx fy) per pixel
+    seg.R_camera_segment.col(0) = ex;
+    seg.R_camera_segment.col(1) = n.cross(ex);
+    seg.R_camera_segment.col(2) = n;
+    // sum_i w_i r_i^2 from the weighted moments: n^T S n - 2 rho n.s + rho^2 w.
+    const double chi2 = n.dot(wpp * n) - 2 * seg.rho_m * n.dot(wp) + seg.rho_m * seg.rho_m * a.w;
+    seg.normalised_rms = std::sqrt(std::max(chi2, 0.0) / a.count);
+    seg.bbox_px = Eigen::Vector4i(a.u0, a.v0, a.u1, a.v1);
+    // Information of (s1, s2, rho): residual r_i = s1 e1.p + s2 e2.p - d rho,
+    // so J_i = (e1.p, e2.p, -1) = A (p, 1) and sum w J J^T = A M A^T.
+    Eigen::Matrix4d M;
+    M.topLeftCorner<3, 3>() = wpp;
+    M.topRightCorner<3, 1>() = wp;
+    M.bottomLeftCorner<1, 3>() = wp.transpose();
+    M(3, 3) = a.w;
+    Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
+    A.block<1, 3>(0, 0) = ex.transpose();
+    A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
+    A(2, 3) = -1;
+    const Eigen::Matrix3d info = A * M * A.transpose();
+    Eigen::Matrix3d cov = info.inverse() * opt_.covariance_inflation;
+    if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity();
+    seg.cov_s1_s2_rho = 0.5 * (cov + cov.transpose());
+  }
+}
+
+void PlaneSegmenter::run(const OrganizedCloud& cloud, PlaneSegmentation* out) {
+  if (cloud.width != width_ || cloud.height != height_) resize(cloud.width, cloud.height);
+  out->labels.create(std::max(height_, 0), std::max(width_, 0), CV_32SC1);
+  out->segments.clear();
+  out->cells = out->planar_cells = out->regions = out->merged_regions = 0;
+  if (cells_x_ == 0 || cells_y_ == 0 || cloud.xyz_m.size() < size_t(width_) * height_ * 3) {
+    out->labels.setTo(-1);
+    return;
+  }  // otherwise refinePixels() writes every label
+  computeCells(cloud);
+  growRegions();
+  mergeRegions();
+  out->cells = int(cell_planar_.size());
+  out->planar_cells = int(std::count(cell_planar_.begin(), cell_planar_.end(), uint8_t(1)));
+  out->regions = int(region_parent_.size());
+  refinePixels(cloud, out);
+  out->merged_regions = int(seg_fit_.size());
+  finalFit(out);
+}
+
+}  // namespace facet::features

@@ -1,0 +1,189 @@
+// Planar surface segments of an organised point cloud (method.md step 3).
+//
+// Method: cell-based region growing in the manner of CAPE (Proenca & Gao 2018):
+//  1. The image is tiled into square cells (16 x 16 px by default). Each cell's
+//     running sums (count, sum p, sum p p^T) give a PCA plane; a cell is planar
+//     when it is mostly valid and its RMS residual along the normal is within
+//     `cell_residual_sigmas` of the Kinect noise at its depth (not a fixed mm
+//     threshold, so far walls are not rejected and near clutter is).
+//  2. Regions grow from the most planar unassigned cell over 4-neighbouring
+//     planar cells whose *points* fit the region's running plane: RMS
+//     point-to-plane distance (from the cell's sums, no pixel loop) within
+//     `grow_distance_sigmas` sigma_n, normal within `grow_max_angle_deg`.
+//     The cell's own normal is not trusted at range: the 1/8 px disparity
+//     steps tilt a 16 px fit by many degrees at 3-4 m. Regions whose points
+//     fit each other's planes are then merged, also across a gap of
+//     `merge_gap_cells` (shelf boards in front of a back panel).
+//  3. Pixel refinement: every valid pixel joins the region, among those of its
+//     own and the 8 neighbouring cells, with the smallest point-to-plane
+//     distance if that is within `pixel_distance_sigmas` sigma (per-point sigma
+//     along the normal). This recovers boundary and non-planar cells.
+//  4. Each segment is refitted from all its pixels by weighted PCA (weights
+//     1 / sigma_i^2 along the region plane's normal, accumulated in the same
+//     pass; for interior cells, whose whole neighbourhood is one segment, from
+//     the cell's sums with the weight at the cell centroid, which is what
+//     makes the pass cheap), and its (s1, s2, rho) covariance is the inverse
+//     of the information matrix sum_i J_i^T J_i / sigma_i^2.
+// Segments with fewer than `min_pixels` pixels are dropped.
+//
+// Measured (tests/planes_test.cpp, bench/features_bench.cpp): on synthetic
+// 640 x 480 frames with full noise, recall 82 % (91 % within 3 m), normal
+// error median 0.17 deg, offset error median 0.4 mm; median 4.5-4.7 ms per
+// 7-Scenes frame and 3.5 ms per synthetic frame, one thread. The covariance
+// is overconfident by ~15x in NEES (see covariance_inflation).
+//
+// Conventions: camera frame (x right, y down, z forward), metres. The normal
+// points towards the camera, so rho = n . p is negative and -rho is the
+// distance of the plane from the camera centre (as synth::VisiblePlane).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/features/depth_noise.h"
+#include "core/point_cloud.h"
+
+namespace facet::features {
+
+struct PlaneSegmenterOptions {
+  int cell_size_px = 16;                 // 40 x 30 cells on 640 x 480
+  double min_cell_valid_fraction = 0.8;  // a cell needs this share of valid pixels to be planar
+  double cell_residual_sigmas = 3.0;     // planar cell: RMS residual <= this * sigma_n at its depth ...
+  double cell_residual_floor_m = 0.001;  // ... plus this (real sensors have structured error; mm units)
+  // Growing: a cell joins when the RMS distance of its points to the region's
+  // plane is within this * sigma_n at the cell (+ the floor). Testing the points
+  // rather than the cell's own normal matters at range, where the 1/8 px
+  // disparity steps tilt 16 px cell fits by many degrees.
+  double grow_distance_sigmas = 2.5;
+  double grow_offset_sigmas = 2.5;     // and the cell's centroid within this * sigma_n of the plane (tighter
+                                       // values over-segment at range)
+  double grow_max_angle_deg = 30.0;    // and the cell normal within this (stops growing round creases)
+  double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
+  int merge_gap_cells = 1;             // regions this many cells apart may merge (0: only touching)
+  double pixel_distance_sigmas = 3.0;  // refinement: a pixel joins a plane within this * its sigma_n
+  double pixel_distance_floor_m = 0.001;
+  int min_pixels = 500;  // smaller segments are dropped
+  // The (s1, s2, rho) covariance is the inverse information of independent
+  // points times this. 1 is the textbook value; real and synthetic Kinect
+  // depth has spatially correlated error (1/8 px disparity steps), see
+  // tests/planes_test.cpp for the measured calibration.
+  double covariance_inflation = 1.0;
+  DepthNoiseOptions noise;
+  void Check() const;  // throws std::invalid_argument
+};
+
+struct PlaneSegment {
+  Eigen::Vector3d n_camera = Eigen::Vector3d::UnitZ();  // unit, towards the camera
+  double rho_m = 0;                                     // n . p = rho for points p on the plane
+  Eigen::Vector3d centroid_camera_m = Eigen::Vector3d::Zero();
+  int pixel_count = 0;
+  double area_m2 = 0;
+  // S_F: origin at the centroid, z-axis = n, x-axis = the principal in-plane
+  // direction (largest spread), y = z x x. Columns are the axes in the camera frame.
+  Eigen::Matrix3d R_camera_segment = Eigen::Matrix3d::Identity();
+  // Covariance of (s1, s2, rho): the normal perturbed as n' ~ R (s1, s2, 1)
+  // normalised, plus the offset (m^2 for rho; rad^2 for s1, s2).
+  Eigen::Matrix3d cov_s1_s2_rho = Eigen::Matrix3d::Identity();
+  // RMS of the pixels' plane distances in units of their sigma_n (1 when the
+  // noise model is right and the surface is flat).
+  double normalised_rms = 0;
+  // u_min, v_min, u_max, v_max; single-candidate cells count with their full rectangle.
+  Eigen::Vector4i bbox_px = Eigen::Vector4i::Zero();
+};
+
+struct PlaneSegmentation {
+  std::vector<PlaneSegment> segments;
+  cv::Mat labels;  // CV_32SC1, index into segments, -1 none
+  // Diagnostics of the last run.
+  int cells = 0, planar_cells = 0, regions = 0, merged_regions = 0;
+};
+
+class PlaneSegmenter {
+ public:
+  explicit PlaneSegmenter(const PinholeIntrinsics& K, const PlaneSegmenterOptions& options = {});
+  // Segments `cloud` (its size should be K's; another size re-allocates the
+  // buffers once). `out` is reused across frames: no per-pixel allocation.
+  void run(const OrganizedCloud& cloud, PlaneSegmentation* out);
+
+  const PlaneSegmenterOptions& options() const { return opt_; }
+  const DepthNoiseModel& noise() const { return noise_; }
+
+  // Moment sums of a point set (double: raw moments of ~1e5 points at a few
+  // metres would lose the mm residuals in float).
+  struct Sums {
+    double n = 0;
+    double s[3] = {0, 0, 0};
+    double ss[6] = {0, 0, 0, 0, 0, 0};  // xx xy xz yy yz zz
+    void add(const float* p) {
+      const double x = p[0], y = p[1], z = p[2];
+      n += 1, s[0] += x, s[1] += y, s[2] += z;
+      ss[0] += x * x, ss[1] += x * y, ss[2] += x * z, ss[3] += y * y, ss[4] += y * z, ss[5] += z * z;
+    }
+    void add(const Sums& o) {
+      n += o.n;
+      for (int i = 0; i < 3; ++i) s[i] += o.s[i];
+      for (int i = 0; i < 6; ++i) ss[i] += o.ss[i];
+    }
+  };
+  struct Fit {
+    Eigen::Vector3d n, centroid, major;
+    double rho = 0, rms = 0, lambda_mid = 0;  // lambda_mid: smaller in-plane variance
+    bool ok = false;
+  };
+  static Fit fitPlane(const Sums& s, bool accurate);
+  // RMS distance of the summed points to the plane n . p = rho.
+  static double rmsToPlane(const Sums& s, const Eigen::Vector3d& n, double rho);
+
+ private:
+  void resize(int width, int height);
+  void computeCells(const OrganizedCloud& cloud);
+  void growRegions();
+  void mergeRegions();
+  void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void finalFit(PlaneSegmentation* out);
+  double sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
+  int findRoot(int r);
+
+  PinholeIntrinsics K_;
+  PlaneSegmenterOptions opt_;
+  DepthNoiseModel noise_;
+  int width_ = 0, height_ = 0, cells_x_ = 0, cells_y_ = 0;
+
+  // Per cell.
+  std::vector<Sums> cell_sums_;
+  std::vector<Fit> cell_fit_;
+  std::vector<uint8_t> cell_planar_;
+  std::vector<int> cell_region_;  // -1 none
+  std::vector<int> cell_order_;
+  std::vector<int> queue_;
+  // Per region (at most one per cell).
+  std::vector<Sums> region_sums_;
+  std::vector<Fit> region_fit_;
+  std::vector<int> region_parent_;  // union-find for merging
+  std::vector<int> region_cells_;
+  std::vector<int> region_segment_;     // root region -> output segment, -1 none
+  std::vector<uint8_t> cell_interior_;  // see refinePixels()
+  std::vector<Sums> cell_aux_;          // single-candidate cells: rejected (interior) or accepted pixels
+  std::vector<int> cell_candidates_;    // per cell: count, then up to 9 segment ids
+  // Per output segment candidate, pass accumulators.
+  std::vector<int> seg_origin_;  // kept segment -> candidate index
+  struct Weighted {
+    double w = 0, wp[3] = {0, 0, 0}, wpp[6] = {0, 0, 0, 0, 0, 0}, z3 = 0, s[3] = {0, 0, 0};
+    int count = 0, u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+  };
+  std::vector<Weighted> seg_weighted_;
+  std::vector<Fit> seg_fit_;
+  // Compact copy of the candidate planes for the per-pixel loop; the noise
+  // variance along n at p is z^2 (a (n.p)^2 + b) (DepthNoiseModel::varianceAlong
+  // without its division).
+  struct PixelPlane {
+    double nx, ny, nz, rho, a, b;
+  };
+  std::vector<PixelPlane> pixel_planes_;
+  std::vector<int> seg_remap_;
+};
+
+}  // namespace facet::features

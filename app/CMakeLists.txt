@@ -3,12 +3,13 @@
 add_library(facet_commands STATIC
   commands/cli_common.cpp
   commands/export_command.cpp
+  commands/features_command.cpp
   commands/info_command.cpp
   commands/params_command.cpp
   commands/synth_command.cpp
   $<$<BOOL:${FACET_BUILD_GUI}>:commands/render_command.cpp>
 )
-target_link_libraries(facet_commands PUBLIC facet_core facet_synth facet_maps CLI11::CLI11
+target_link_libraries(facet_commands PUBLIC facet_core facet_features facet_synth facet_maps CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json)
 if(FACET_BUILD_GUI)
   target_link_libraries(facet_commands PUBLIC facet_render)

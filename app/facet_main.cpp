@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   facet::cli::addExportCommand(app);
   facet::cli::addParamsCommand(app);
   facet::cli::addSynthCommand(app);
+  facet::cli::addFeaturesCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -49,5 +49,6 @@ void addRenderCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addParamsCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
+void addFeaturesCommand(CLI::App& app);
 
 }  // namespace facet::cli

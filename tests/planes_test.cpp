@@ -17,6 +17,7 @@
 #include "core/synth/building.h"
 #include "core/synth/dataset.h"
 #include "core/synth/sensor.h"
+#include "synth_world.h"
 
 using namespace facet;
 using namespace facet::features;
@@ -24,20 +25,8 @@ using namespace facet::synth;
 
 namespace {
 
-struct World {
-  BuildingPlan plan = makeBuildingPlan(7);
-  Scene scene = buildScene(plan);
-  Bvh bvh{scene.triangles};
-  Eigen::Isometry3f pose(int place) const {
-    const Place& p = plan.places.at(size_t(place));
-    return cameraPose(p.position_m, p.yaw_rad, p.pitch_rad);
-  }
-};
-
-const World& world() {
-  static const World w;
-  return w;
-}
+using World = test::SynthWorld;
+const World& world() { return test::synthWorld(); }
 
 RgbdCalibration calibrationOf(const SensorModel& s) {
   RgbdCalibration c;

@@ -13,6 +13,7 @@
 #include "core/synth/building.h"
 #include "core/synth/dataset.h"
 #include "core/synth/sensor.h"
+#include "synth_world.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -30,20 +31,8 @@ SensorModel smallSensor(bool noise) {
   return s;
 }
 
-struct World {
-  BuildingPlan plan = makeBuildingPlan(7);
-  Scene scene = buildScene(plan);
-  Bvh bvh{scene.triangles};
-  Eigen::Isometry3f pose(int place) const {
-    const Place& p = plan.places.at(size_t(place));
-    return cameraPose(p.position_m, p.yaw_rad, p.pitch_rad);
-  }
-};
-
-const World& world() {
-  static const World w;
-  return w;
-}
+using World = test::SynthWorld;
+const World& world() { return test::synthWorld(); }
 
 bool sameBytes(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() &&

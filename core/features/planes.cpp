@@ -32,17 +32,20 @@ void PlaneSegmenterOptions::Check() const {
   need(cell_residual_sigmas > 0 && cell_residual_floor_m >= 0, "cell residual bounds must be positive");
   need(grow_max_angle_deg > 0 && grow_max_angle_deg < 90, "grow_max_angle_deg must be in (0, 90)");
   need(grow_distance_sigmas > 0 && grow_offset_sigmas > 0, "growing sigmas must be > 0");
+  need(offset_mean_sigmas > 0 && offset_model_fraction >= 0, "offset test bounds must be positive");
   need(merge_gap_cells >= 0 && merge_gap_cells <= 8, "merge_gap_cells must be in [0, 8]");
   need(merge_angle_deg > 0 && merge_angle_deg < 90, "merge_angle_deg must be in (0, 90)");
   need(pixel_distance_sigmas > 0 && pixel_distance_floor_m >= 0, "pixel distance bounds must be positive");
   need(min_pixels >= 3, "min_pixels must be >= 3");
   need(covariance_inflation > 0, "covariance_inflation must be > 0");
+  need(min_covariance_clusters >= 2, "min_covariance_clusters must be >= 2");
   noise.Check();
 }
 
 PlaneSegmenter::PlaneSegmenter(const PinholeIntrinsics& K, const PlaneSegmenterOptions& options)
     : K_(K), opt_(options), noise_(K, options.noise) {
   opt_.Check();
+  ray_noise2_ = opt_.ray_noise_correction ? noise_.sigmaZ(1.0) * noise_.sigmaZ(1.0) : 0.0;
   resize(K.width, K.height);
 }
 
@@ -64,16 +67,28 @@ void PlaneSegmenter::resize(int width, int height) {
   cell_candidates_.assign(cells * 10, -1);
   cell_interior_.assign(cells, 0);
   cell_aux_.assign(cells, Sums{});
+  cell_inliers_.assign(cells, Sums{});
   seg_origin_.reserve(cells), seg_weighted_.reserve(cells), seg_fit_.reserve(cells),
       seg_remap_.reserve(cells);
   pixel_planes_.reserve(cells);
 }
 
-PlaneSegmenter::Fit PlaneSegmenter::fitPlane(const Sums& s, bool accurate) {
+PlaneSegmenter::Fit PlaneSegmenter::fitPlane(const Sums& s, bool accurate, double ray_noise_coeff2) {
   Fit f;
   if (s.n < 3) return f;
   const Eigen::Vector3d mean(s.s[0] / s.n, s.s[1] / s.n, s.s[2] / s.n);
-  const Eigen::Matrix3d C = momentsToMatrix(s.ss) / s.n - mean * mean.transpose();
+  const Eigen::Matrix3d S2 = momentsToMatrix(s.ss) / s.n;
+  const Eigen::Matrix3d C_raw = S2 - mean * mean.transpose();
+  // Depth noise moves each point along its ray, adding sigma_z^2 r r^T =
+  // c^2 z^2 p p^T to the scatter. Plain PCA then tilts the normal towards the
+  // rays by ~ sigma_z^2 / lambda_mid -- tens of degrees for a 16 px cell at
+  // 3.5 m, which is why far cells' own normals are useless. Subtracting the
+  // expected noise scatter (with z at the centroid) removes that bias.
+  // The noise can at most be half the measured spread: a noise model that
+  // claims more (a wrong camera, far beyond the sensor's range) is not trusted.
+  const Eigen::Matrix3d N = (ray_noise_coeff2 * mean.z() * mean.z()) * S2;
+  const double t = N.trace() > 0 ? std::min(1.0, 0.5 * C_raw.trace() / N.trace()) : 0.0;
+  const Eigen::Matrix3d C = C_raw - t * N;
   if (!C.allFinite()) return f;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   // The closed form is ~10x faster and good enough for 256-point cells; the
@@ -87,7 +102,7 @@ PlaneSegmenter::Fit PlaneSegmenter::fitPlane(const Sums& s, bool accurate) {
   if (f.n.dot(mean) > 0) f.n = -f.n;  // face the camera
   f.centroid = mean;
   f.rho = f.n.dot(mean);
-  f.rms = std::sqrt(std::max(es.eigenvalues()(0), 0.0));
+  f.rms = std::sqrt(std::max(f.n.dot(C_raw * f.n), 0.0));  // the measured spread, noise included
   f.lambda_mid = std::max(es.eigenvalues()(1), 0.0);
   f.major = es.eigenvectors().col(2);
   f.ok = f.n.allFinite() && f.lambda_mid > 0;
@@ -100,6 +115,31 @@ double PlaneSegmenter::rmsToPlane(const Sums& s, const Eigen::Vector3d& n, doubl
   const Eigen::Vector3d s1(s.s[0], s.s[1], s.s[2]);
   const double msd = (n.dot(momentsToMatrix(s.ss) * n) - 2 * rho * n.dot(s1)) / s.n + rho * rho;
   return std::sqrt(std::max(msd, 0.0));
+}
+
+double PlaneSegmenter::offsetTolerance(const Fit& region, double region_points, const Eigen::Vector3d& centroid,
+                                       double points) const {
+  // The set's mean distance from the region plane has two random parts: the
+  // mean of `points` noisy readings, and the region plane's own error where
+  // it is evaluated -- an offset error plus a tilt error growing with the
+  // in-plane distance from the region's centroid (its variance ~ sigma^2 /
+  // (N lambda_mid) per m^2: the fit of one 16 px cell at 3.5 m is poor 10 cm
+  // away). Points' errors are treated as independent; the systematic part
+  // (real sensors' low-frequency depth distortion) is a fraction of sigma.
+  const double sigma = sigmaAlong(centroid, region.n);
+  const double sigma_r = sigmaAlong(region.centroid, region.n);
+  const Eigen::Vector3d d = centroid - region.centroid;
+  const double d_in2 = std::max((d - region.n * region.n.dot(d)).squaredNorm(), 0.0);
+  const double var_mean = sigma * sigma / std::max(points, 1.0);
+  const double var_plane = sigma_r * sigma_r / std::max(region_points, 1.0) *
+                           (1 + d_in2 / std::max(region.lambda_mid, 1e-8));
+  // Total least squares on points whose noise runs along the rays is biased:
+  // the normal tilts by ~ sigma^2 / lambda_mid towards the rays, which moves
+  // the plane by that times the in-plane distance (cm for small far regions).
+  const double tilt_bias = sigma_r * sigma_r / std::max(region.lambda_mid, 1e-8);
+  const double stat = opt_.offset_mean_sigmas * std::sqrt(var_mean + var_plane) + opt_.offset_model_fraction * sigma +
+                      tilt_bias * std::sqrt(d_in2);
+  return std::min(stat + opt_.offset_floor_m, opt_.grow_offset_sigmas * sigma + opt_.cell_residual_floor_m);
 }
 
 double PlaneSegmenter::sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const {
@@ -130,7 +170,7 @@ void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
       cell_region_[c] = -1;
       cell_planar_[c] = 0;
       if (s.n < min_valid) continue;
-      const Fit f = fitPlane(s, false);
+      const Fit f = fitPlane(s, false, ray_noise2_);
       cell_fit_[c] = f;
       if (!f.ok) continue;
       // Planar when the spread along the normal is what the sensor noise at
@@ -176,15 +216,16 @@ void PlaneSegmenter::growRegions() {
         if (rmsToPlane(cell_sums_[k], fr.n, fr.rho) >
             opt_.grow_distance_sigmas * sigma + opt_.cell_residual_floor_m)
           continue;
-        // The RMS test alone lets a parallel step of ~2 sigma pass; the cell's
-        // mean is much better determined than one point, so test it tighter.
+        // The RMS test alone lets a parallel step of ~2 sigma pass (a picture
+        // 3 cm proud of a wall at 3.5 m); the cell's mean is much better
+        // determined than one point, so it is tested against its own error.
         if (std::abs(fr.n.dot(fc.centroid) - fr.rho) >
-            opt_.grow_offset_sigmas * sigma + opt_.cell_residual_floor_m)
+            offsetTolerance(fr, region_sums_[size_t(r)].n, fc.centroid, cell_sums_[k].n))
           continue;
         cell_region_[k] = r;
         region_sums_[size_t(r)].add(cell_sums_[k]);
         ++region_cells_[size_t(r)];
-        const Fit nf = fitPlane(region_sums_[size_t(r)], false);
+        const Fit nf = fitPlane(region_sums_[size_t(r)], false, ray_noise2_);
         if (nf.ok) region_fit_[size_t(r)] = nf;
         queue_.push_back(int(k));
       }
@@ -204,8 +245,8 @@ void PlaneSegmenter::mergeRegions() {
     if (rmsToPlane(region_sums_[size_t(b)], fa.n, fa.rho) > ta ||
         rmsToPlane(region_sums_[size_t(a)], fb.n, fb.rho) > tb)
       return false;
-    const double oa = opt_.grow_offset_sigmas * sigmaAlong(fb.centroid, fa.n) + opt_.cell_residual_floor_m;
-    const double ob = opt_.grow_offset_sigmas * sigmaAlong(fa.centroid, fb.n) + opt_.cell_residual_floor_m;
+    const double oa = offsetTolerance(fa, region_sums_[size_t(a)].n, fb.centroid, region_sums_[size_t(b)].n);
+    const double ob = offsetTolerance(fb, region_sums_[size_t(b)].n, fa.centroid, region_sums_[size_t(a)].n);
     return std::abs(fa.n.dot(fb.centroid) - fa.rho) <= oa && std::abs(fb.n.dot(fa.centroid) - fb.rho) <= ob;
   };
   for (int cy = 0; cy < cells_y_; ++cy)
@@ -229,7 +270,7 @@ void PlaneSegmenter::mergeRegions() {
           region_parent_[size_t(gone)] = keep;
           region_sums_[size_t(keep)].add(region_sums_[size_t(gone)]);
           region_cells_[size_t(keep)] += region_cells_[size_t(gone)];
-          const Fit nf = fitPlane(region_sums_[size_t(keep)], false);
+          const Fit nf = fitPlane(region_sums_[size_t(keep)], false, ray_noise2_);
           if (nf.ok) region_fit_[size_t(keep)] = nf;
         }
     }
@@ -384,6 +425,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
         for (int i = 0; i < 3; ++i) in.s[i] -= rej.s[i];
         for (int i = 0; i < 6; ++i) in.ss[i] -= rej.ss[i];
       }
+      cell_inliers_[c] = in;
       if (in.n <= 0) continue;
       const PixelPlane& f = pixel_planes_[size_t(s)];
       const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
@@ -425,6 +467,8 @@ void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
         if (lab[u] >= 0) lab[u] = seg_remap_[size_t(lab[u])];
     }
   out->segments.resize(size_t(kept));
+  seg_info_.resize(size_t(kept)), seg_meat_.resize(size_t(kept));
+  seg_cluster_w_.resize(size_t(kept)), seg_clusters_.resize(size_t(kept));
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   for (int s = 0; s < kept; ++s) {
     const Weighted& a = seg_weighted_[size_t(s)];
@@ -433,6 +477,8 @@ void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
     const Eigen::Vector3d wp(a.wp[0], a.wp[1], a.wp[2]);
     const Eigen::Matrix3d wpp = momentsToMatrix(a.wpp);
     const Eigen::Vector3d mu = wp / a.w;
+    // (No noise-bias correction here, unlike the cell fits: over whole
+    // segments it measured worse -- median normal error 0.09 -> 0.17 deg.)
     es.compute(wpp / a.w - mu * mu.transpose());
     Eigen::Vector3d n = es.eigenvectors().col(0);
     if (es.info() != Eigen::Success || !n.allFinite()) n = seg_fit_[size_t(seg_origin_[size_t(s)])].n;
@@ -463,8 +509,51 @@ void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
     A.block<1, 3>(0, 0) = ex.transpose();
     A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
     A(2, 3) = -1;
-    const Eigen::Matrix3d info = A * M * A.transpose();
-    Eigen::Matrix3d cov = info.inverse() * opt_.covariance_inflation;
+    seg_info_[size_t(s)] = A * M * A.transpose();
+    seg_meat_[size_t(s)].setZero();
+    seg_cluster_w_[size_t(s)] = 0;
+    seg_clusters_[size_t(s)] = 0;
+  }
+  clusterCovariance(out);
+}
+
+void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
+  // The information above assumes independent pixels. Sensor error is not
+  // (disparity quantisation, low-frequency distortion) and a segment may hold
+  // a sliver of a neighbouring surface, so the covariance is the larger of
+  // the model's and a cluster-robust ("sandwich") estimate with the cells as
+  // clusters: B^-1 (sum_c g_c g_c^T) B^-1, g_c = sum_{i in c} w_i J_i r_i
+  // ~ w_c n_c J(mean_c) r(mean_c). It sees correlated error and model misfit
+  // in the spread of the cells' mean residuals. Only cells whose pixels all
+  // chose one segment take part (their sums are at hand); their score is
+  // scaled up to the segment's whole weight.
+  const int kept = int(out->segments.size());
+  for (size_t c = 0; c < cell_inliers_.size(); ++c) {
+    if (cell_candidates_[10 * c] != 1) continue;
+    const int s = seg_remap_[size_t(cell_candidates_[10 * c + 1])];
+    const Sums& in = cell_inliers_[c];
+    if (s < 0 || in.n < 16) continue;
+    const PlaneSegment& seg = out->segments[size_t(s)];
+    const Eigen::Vector3d p(in.s[0] / in.n, in.s[1] / in.n, in.s[2] / in.n);
+    const double var = noise_.varianceAlong(p, seg.n_camera);
+    const double w = in.n / var;
+    const double r = seg.n_camera.dot(p) - seg.rho_m;
+    const Eigen::Vector3d J(seg.R_camera_segment.col(0).dot(p), seg.R_camera_segment.col(1).dot(p), -1);
+    const Eigen::Vector3d g = (w * r) * J;
+    seg_meat_[size_t(s)] += g * g.transpose();
+    seg_cluster_w_[size_t(s)] += w;
+    ++seg_clusters_[size_t(s)];
+  }
+  for (int s = 0; s < kept; ++s) {
+    PlaneSegment& seg = out->segments[size_t(s)];
+    const Eigen::Matrix3d info_inv = seg_info_[size_t(s)].inverse();
+    Eigen::Matrix3d cov = info_inv * opt_.covariance_inflation;
+    const int G = seg_clusters_[size_t(s)];
+    if (opt_.cluster_covariance && G >= opt_.min_covariance_clusters) {
+      const double scale = seg_weighted_[size_t(s)].w / seg_cluster_w_[size_t(s)] * G / (G - 1.0);
+      Eigen::Matrix3d sandwich = info_inv * seg_meat_[size_t(s)] * info_inv * scale;
+      if (sandwich.allFinite()) cov += sandwich;
+    }
     if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity();
     seg.cov_s1_s2_rho = 0.5 * (cov + cov.transpose());
   }

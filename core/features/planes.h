@@ -26,11 +26,12 @@
 //     of the information matrix sum_i J_i^T J_i / sigma_i^2.
 // Segments with fewer than `min_pixels` pixels are dropped.
 //
-// Measured (tests/planes_test.cpp, bench/features_bench.cpp): on synthetic
-// 640 x 480 frames with full noise, recall 82 % (91 % within 3 m), normal
-// error median 0.17 deg, offset error median 0.4 mm; median 4.5-4.7 ms per
-// 7-Scenes frame and 3.5 ms per synthetic frame, one thread. The covariance
-// is overconfident by ~15x in NEES (see covariance_inflation).
+// Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
+// synthetic 640 x 480 frames with full noise, recall 80 % (86 % within 3 m)
+// of the ground-truth planes with >= 2000 px, normal error median 0.11 deg,
+// offset error median 0.6 mm; covariance median NEES 2.6 (ideal 2.37) with
+// covariance_inflation = 10 plus the cluster-robust term, but a heavy tail
+// from under-segmented planes (mean 21). Timing: see the benchmark.
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the
@@ -58,8 +59,16 @@ struct PlaneSegmenterOptions {
   // rather than the cell's own normal matters at range, where the 1/8 px
   // disparity steps tilt 16 px cell fits by many degrees.
   double grow_distance_sigmas = 2.5;
-  double grow_offset_sigmas = 2.5;     // and the cell's centroid within this * sigma_n of the plane (tighter
-                                       // values over-segment at range)
+  double grow_offset_sigmas = 2.5;     // and the cell's centroid within this * sigma_n of the plane, at most;
+  // ... and within offset_mean_sigmas standard errors of (the cell's mean, the
+  // region plane's prediction there) plus offset_model_fraction * sigma_n (see
+  // offsetTolerance()). The same test merges regions.
+  double offset_mean_sigmas = 3.0;
+  double offset_model_fraction = 1.0;
+  double offset_floor_m = 0.003;  // real Kinect depth has mm-scale structured error at any range
+  // Remove the depth noise's expected scatter before the cell and region fits
+  // (unbiased normals for small far regions).
+  bool ray_noise_correction = true;
   double grow_max_angle_deg = 30.0;    // and the cell normal within this (stops growing round creases)
   double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
   int merge_gap_cells = 1;             // regions this many cells apart may merge (0: only touching)
@@ -67,10 +76,16 @@ struct PlaneSegmenterOptions {
   double pixel_distance_floor_m = 0.001;
   int min_pixels = 500;  // smaller segments are dropped
   // The (s1, s2, rho) covariance is the inverse information of independent
-  // points times this. 1 is the textbook value; real and synthetic Kinect
-  // depth has spatially correlated error (1/8 px disparity steps), see
-  // tests/planes_test.cpp for the measured calibration.
-  double covariance_inflation = 1.0;
+  // points times this (1 is the textbook value), plus the cluster-robust term
+  // below. Depth error is spatially correlated (1/8 px disparity steps,
+  // structured sensor error), so independent pixels overstate the
+  // information: 10 makes the median NEES on synthetic ground truth match
+  // its chi-square median (tests/planes_test.cpp).
+  double covariance_inflation = 10.0;
+  // Add a cluster-robust (sandwich) covariance with the cells as clusters,
+  // for segments with at least min_covariance_clusters clean cells (planes.cpp).
+  bool cluster_covariance = true;
+  int min_covariance_clusters = 4;
   DepthNoiseOptions noise;
   void Check() const;  // throws std::invalid_argument
 };
@@ -133,7 +148,9 @@ class PlaneSegmenter {
     double rho = 0, rms = 0, lambda_mid = 0;  // lambda_mid: smaller in-plane variance
     bool ok = false;
   };
-  static Fit fitPlane(const Sums& s, bool accurate);
+  // ray_noise_coeff2: (sigma_z / z^2)^2; > 0 removes the depth noise's bias
+  // from the fit (see planes.cpp).
+  static Fit fitPlane(const Sums& s, bool accurate, double ray_noise_coeff2 = 0);
   // RMS distance of the summed points to the plane n . p = rho.
   static double rmsToPlane(const Sums& s, const Eigen::Vector3d& n, double rho);
 
@@ -144,13 +161,17 @@ class PlaneSegmenter {
   void mergeRegions();
   void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finalFit(PlaneSegmentation* out);
+  void clusterCovariance(PlaneSegmentation* out);
   double sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
+  double offsetTolerance(const Fit& region, double region_points, const Eigen::Vector3d& centroid,
+                         double points) const;
   int findRoot(int r);
 
   PinholeIntrinsics K_;
   PlaneSegmenterOptions opt_;
   DepthNoiseModel noise_;
   int width_ = 0, height_ = 0, cells_x_ = 0, cells_y_ = 0;
+  double ray_noise2_ = 0;
 
   // Per cell.
   std::vector<Sums> cell_sums_;
@@ -168,6 +189,7 @@ class PlaneSegmenter {
   std::vector<uint8_t> cell_interior_;  // see refinePixels()
   std::vector<Sums> cell_aux_;          // single-candidate cells: rejected (interior) or accepted pixels
   std::vector<int> cell_candidates_;    // per cell: count, then up to 9 segment ids
+  std::vector<Sums> cell_inliers_;      // single-candidate cells: their inliers' sums
   // Per output segment candidate, pass accumulators.
   std::vector<int> seg_origin_;  // kept segment -> candidate index
   struct Weighted {
@@ -176,6 +198,11 @@ class PlaneSegmenter {
   };
   std::vector<Weighted> seg_weighted_;
   std::vector<Fit> seg_fit_;
+  // Per kept segment: information of (s1, s2, rho), the sandwich's meat, the
+  // weight and number of its clean cells.
+  std::vector<Eigen::Matrix3d> seg_info_, seg_meat_;
+  std::vector<double> seg_cluster_w_;
+  std::vector<int> seg_clusters_;
   // Compact copy of the candidate planes for the per-pixel loop; the noise
   // variance along n at p is z^2 (a (n.p)^2 + b) (DepthNoiseModel::varianceAlong
   // without its division).

@@ -79,7 +79,7 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   for (int place = 1; place <= places; ++place) {
     const SensorFrame f = renderSensorFrame(w.scene, w.bvh, w.pose(place), s, uint64_t(100 + place), 2);
     bp.run(f.depth_raw, &cloud);
-    seg.run(cloud, &out);
+    seg.run(cloud, std::getenv("FACET_PLANES_NO_COLOUR") ? cv::Mat() : f.color_bgr, &out);
     ASSERT_EQ(out.labels.type(), CV_32SC1);
     const int S = int(out.segments.size());
     // FACET_PLANES_DUMP=1: segments | ground truth side by side in /tmp.
@@ -98,6 +98,7 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
       cv::Mat both;
       cv::hconcat(vis, gt, both);
       cv::imwrite("/tmp/planes_place" + std::to_string(place) + ".png", both);
+      cv::imwrite("/tmp/planes_place" + std::to_string(place) + "_colour.png", f.color_bgr);
     }
     if (std::getenv("FACET_PLANES_DEBUG"))
       std::printf("place %d: %d cells, %d planar, %d regions, %d after merging, %d segments\n", place,

@@ -4,6 +4,7 @@
 #include "core/features/planes.h"
 
 #include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -118,7 +119,7 @@ double PlaneSegmenter::rmsToPlane(const Sums& s, const Eigen::Vector3d& n, doubl
 }
 
 double PlaneSegmenter::offsetTolerance(const Fit& region, double region_points, const Eigen::Vector3d& centroid,
-                                       double points) const {
+                                       double points, double model_fraction) const {
   // The set's mean distance from the region plane has two random parts: the
   // mean of `points` noisy readings, and the region plane's own error where
   // it is evaluated -- an offset error plus a tilt error growing with the
@@ -133,11 +134,13 @@ double PlaneSegmenter::offsetTolerance(const Fit& region, double region_points, 
   const double var_mean = sigma * sigma / std::max(points, 1.0);
   const double var_plane = sigma_r * sigma_r / std::max(region_points, 1.0) *
                            (1 + d_in2 / std::max(region.lambda_mid, 1e-8));
-  // Total least squares on points whose noise runs along the rays is biased:
-  // the normal tilts by ~ sigma^2 / lambda_mid towards the rays, which moves
-  // the plane by that times the in-plane distance (cm for small far regions).
+  // A small or elongated region's plane is poorly determined across its
+  // short axis, and PCA on ray-directed noise tilts it by ~ sigma^2 /
+  // lambda_mid (ray_noise_correction removes most, not all, of that): allow
+  // that tilt times the in-plane distance. Measured on 7-Scenes, dropping it
+  // splits more real surfaces (25 vs 21 in 10 frames) for no synthetic gain.
   const double tilt_bias = sigma_r * sigma_r / std::max(region.lambda_mid, 1e-8);
-  const double stat = opt_.offset_mean_sigmas * std::sqrt(var_mean + var_plane) + opt_.offset_model_fraction * sigma +
+  const double stat = opt_.offset_mean_sigmas * std::sqrt(var_mean + var_plane) + model_fraction * sigma +
                       tilt_bias * std::sqrt(d_in2);
   return std::min(stat + opt_.offset_floor_m, opt_.grow_offset_sigmas * sigma + opt_.cell_residual_floor_m);
 }
@@ -152,6 +155,36 @@ int PlaneSegmenter::findRoot(int r) {
     r = region_parent_[size_t(r)];
   }
   return r;
+}
+
+Eigen::Vector4d PlaneSegmenter::cellColour(int cell) const {
+  if (!have_colour_) return Eigen::Vector4d::Zero();
+  const cv::Vec3b& c = cell_colour_.at<cv::Vec3b>(cell / cells_x_, cell % cells_x_);
+  return Eigen::Vector4d(c[0], c[1], c[2], 1);
+}
+
+double PlaneSegmenter::modelFraction(const Eigen::Vector4d& a, const Eigen::Vector4d& b,
+                                     const Eigen::Vector4d& region) const {
+  // Colour sums (B, G, R, count). A step between the two neighbours, or a
+  // larger one from the region's mean colour (a patchwork picture entered
+  // through its frame), marks a likely surface boundary.
+  if (!have_colour_ || a(3) <= 0 || b(3) <= 0) return opt_.offset_model_fraction;
+  const Eigen::Vector3d ma = a.head<3>() / a(3), mb = b.head<3>() / b(3);
+  bool edge = (ma - mb).cwiseAbs().maxCoeff() > opt_.colour_step;
+  if (region(3) > 0) edge = edge || (mb - region.head<3>() / region(3)).cwiseAbs().maxCoeff() > 2 * opt_.colour_step;
+  return edge ? opt_.offset_model_fraction_colour_edge : opt_.offset_model_fraction;
+}
+
+void PlaneSegmenter::computeCellColours(const cv::Mat& color_bgr) {
+  have_colour_ = false;
+  if (opt_.colour_step <= 0 || color_bgr.empty() || color_bgr.type() != CV_8UC3 || color_bgr.cols != width_ ||
+      color_bgr.rows != height_)
+    return;
+  // Block means of the cells (INTER_AREA over an exact multiple is the mean).
+  const int C = opt_.cell_size_px;
+  cv::resize(color_bgr(cv::Rect(0, 0, cells_x_ * C, cells_y_ * C)), cell_colour_, cv::Size(cells_x_, cells_y_), 0, 0,
+             cv::INTER_AREA);
+  have_colour_ = true;
 }
 
 void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
@@ -182,6 +215,7 @@ void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
 
 void PlaneSegmenter::growRegions() {
   region_sums_.clear(), region_fit_.clear(), region_parent_.clear(), region_cells_.clear();
+  region_colour_.clear();
   cell_order_.clear();
   for (size_t c = 0; c < cell_planar_.size(); ++c)
     if (cell_planar_[c]) cell_order_.push_back(int(c));
@@ -195,6 +229,7 @@ void PlaneSegmenter::growRegions() {
     if (cell_region_[size_t(seed)] >= 0) continue;
     const int r = int(region_sums_.size());
     region_sums_.push_back(cell_sums_[size_t(seed)]);
+    region_colour_.push_back(cellColour(seed));
     region_fit_.push_back(cell_fit_[size_t(seed)]);
     region_parent_.push_back(r);
     region_cells_.push_back(1);
@@ -220,10 +255,12 @@ void PlaneSegmenter::growRegions() {
         // 3 cm proud of a wall at 3.5 m); the cell's mean is much better
         // determined than one point, so it is tested against its own error.
         if (std::abs(fr.n.dot(fc.centroid) - fr.rho) >
-            offsetTolerance(fr, region_sums_[size_t(r)].n, fc.centroid, cell_sums_[k].n))
+            offsetTolerance(fr, region_sums_[size_t(r)].n, fc.centroid, cell_sums_[k].n,
+                            modelFraction(cellColour(c), cellColour(int(k)), region_colour_[size_t(r)])))
           continue;
         cell_region_[k] = r;
         region_sums_[size_t(r)].add(cell_sums_[k]);
+        region_colour_[size_t(r)] += cellColour(int(k));
         ++region_cells_[size_t(r)];
         const Fit nf = fitPlane(region_sums_[size_t(r)], false, ray_noise2_);
         if (nf.ok) region_fit_[size_t(r)] = nf;
@@ -235,7 +272,7 @@ void PlaneSegmenter::growRegions() {
 
 void PlaneSegmenter::mergeRegions() {
   const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
-  auto compatible = [&](int a, int b) {
+  auto compatible = [&](int a, int b, double fraction) {
     const Fit& fa = region_fit_[size_t(a)];
     const Fit& fb = region_fit_[size_t(b)];
     if (fa.n.dot(fb.n) < cos_merge) return false;
@@ -245,8 +282,8 @@ void PlaneSegmenter::mergeRegions() {
     if (rmsToPlane(region_sums_[size_t(b)], fa.n, fa.rho) > ta ||
         rmsToPlane(region_sums_[size_t(a)], fb.n, fb.rho) > tb)
       return false;
-    const double oa = offsetTolerance(fa, region_sums_[size_t(a)].n, fb.centroid, region_sums_[size_t(b)].n);
-    const double ob = offsetTolerance(fb, region_sums_[size_t(b)].n, fa.centroid, region_sums_[size_t(a)].n);
+    const double oa = offsetTolerance(fa, region_sums_[size_t(a)].n, fb.centroid, region_sums_[size_t(b)].n, fraction);
+    const double ob = offsetTolerance(fb, region_sums_[size_t(b)].n, fa.centroid, region_sums_[size_t(a)].n, fraction);
     return std::abs(fa.n.dot(fb.centroid) - fa.rho) <= oa && std::abs(fb.n.dot(fa.centroid) - fb.rho) <= ob;
   };
   for (int cy = 0; cy < cells_y_; ++cy)
@@ -265,10 +302,14 @@ void PlaneSegmenter::mergeRegions() {
           const size_t k = size_t(ny) * cells_x_ + nx;
           if (cell_region_[k] < 0) continue;
           const int a = findRoot(cell_region_[c]), b = findRoot(cell_region_[k]);
-          if (a == b || !compatible(a, b)) continue;
+          if (a == b || !compatible(a, b,
+                                    modelFraction(region_colour_[size_t(a)], region_colour_[size_t(b)],
+                                                  region_colour_[size_t(a)])))
+            continue;
           const int keep = std::min(a, b), gone = std::max(a, b);
           region_parent_[size_t(gone)] = keep;
           region_sums_[size_t(keep)].add(region_sums_[size_t(gone)]);
+          region_colour_[size_t(keep)] += region_colour_[size_t(gone)];
           region_cells_[size_t(keep)] += region_cells_[size_t(gone)];
           const Fit nf = fitPlane(region_sums_[size_t(keep)], false, ray_noise2_);
           if (nf.ok) region_fit_[size_t(keep)] = nf;
@@ -469,10 +510,16 @@ void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
   out->segments.resize(size_t(kept));
   seg_info_.resize(size_t(kept)), seg_meat_.resize(size_t(kept));
   seg_cluster_w_.resize(size_t(kept)), seg_clusters_.resize(size_t(kept));
+  for (int s = 0; s < kept; ++s) fitSegment(s, &out->segments[size_t(s)]);
+  if (opt_.merge_coplanar_segments) mergeCoplanar(out);
+  clusterCovariance(out);
+}
+
+void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  for (int s = 0; s < kept; ++s) {
+  PlaneSegment& seg = *out_seg;
+  {
     const Weighted& a = seg_weighted_[size_t(s)];
-    PlaneSegment& seg = out->segments[size_t(s)];
     // Weighted PCA: the plane minimising sum_i w_i (n . p_i - rho)^2.
     const Eigen::Vector3d wp(a.wp[0], a.wp[1], a.wp[2]);
     const Eigen::Matrix3d wpp = momentsToMatrix(a.wpp);
@@ -514,7 +561,102 @@ void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
     seg_cluster_w_[size_t(s)] = 0;
     seg_clusters_[size_t(s)] = 0;
   }
-  clusterCovariance(out);
+}
+
+void PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
+  // Cell-level merging misses surfaces whose halves only touch through
+  // boundary cells, or whose region planes were tilted by real sensors'
+  // low-frequency distortion. Here whole segments that share a boundary, are
+  // parallel within merge_angle_deg and whose centroids lie on each other's
+  // plane (within offset_model_fraction sigma + offset_floor_m) become one.
+  const int S = int(out->segments.size());
+  if (S < 2) return;
+  seg_adjacent_.assign(size_t(S) * size_t(S), 0);
+  for (int v = 0; v < height_; ++v) {
+    const int32_t* lab = out->labels.ptr<int32_t>(v);
+    const int32_t* below = v + 1 < height_ ? out->labels.ptr<int32_t>(v + 1) : nullptr;
+    for (int u = 0; u < width_; ++u) {
+      const int a = lab[u];
+      if (a < 0) continue;
+      if (u + 1 < width_ && lab[u + 1] >= 0 && lab[u + 1] != a) ++seg_adjacent_[size_t(a) * S + size_t(lab[u + 1])];
+      if (below && below[u] >= 0 && below[u] != a) ++seg_adjacent_[size_t(a) * S + size_t(below[u])];
+    }
+  }
+  seg_merge_parent_.resize(size_t(S));
+  for (int i = 0; i < S; ++i) seg_merge_parent_[size_t(i)] = i;
+  auto root = [&](int i) {
+    while (seg_merge_parent_[size_t(i)] != i) i = seg_merge_parent_[size_t(i)];
+    return i;
+  };
+  // Mean colour of each segment over its clean cells (see modelFraction()).
+  seg_colour_.assign(size_t(S) * 4, 0.0);
+  if (have_colour_)
+    for (size_t c = 0; c < cell_inliers_.size(); ++c) {
+      if (cell_candidates_[10 * c] != 1) continue;
+      const int s = seg_remap_[size_t(cell_candidates_[10 * c + 1])];
+      if (s < 0) continue;
+      const cv::Vec3b& col = cell_colour_.at<cv::Vec3b>(int(c) / cells_x_, int(c) % cells_x_);
+      for (int i = 0; i < 3; ++i) seg_colour_[4 * size_t(s) + i] += col[i];
+      seg_colour_[4 * size_t(s) + 3] += 1;
+    }
+  auto fraction = [&](int a, int b) {
+    const double* ca = &seg_colour_[4 * size_t(a)];
+    const double* cb = &seg_colour_[4 * size_t(b)];
+    if (ca[3] < 1 || cb[3] < 1) return opt_.offset_model_fraction;
+    double d = 0;
+    for (int i = 0; i < 3; ++i) d = std::max(d, std::abs(ca[i] / ca[3] - cb[i] / cb[3]));
+    return d > opt_.colour_step ? opt_.offset_model_fraction_colour_edge : opt_.offset_model_fraction;
+  };
+  const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
+  bool any = false;
+  for (int a = 0; a < S; ++a)
+    for (int b = a + 1; b < S; ++b) {
+      if (seg_adjacent_[size_t(a) * S + b] + seg_adjacent_[size_t(b) * S + a] < opt_.merge_min_boundary_px) continue;
+      const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
+      if (pa.n_camera.dot(pb.n_camera) < cos_merge) continue;
+      // Both planes are fitted from thousands of pixels, so only the
+      // systematic part of the offset test remains (cf. offsetTolerance()).
+      const double f = fraction(a, b);
+      const double ta = f * sigmaAlong(pb.centroid_camera_m, pa.n_camera) + opt_.offset_floor_m;
+      const double tb = f * sigmaAlong(pa.centroid_camera_m, pb.n_camera) + opt_.offset_floor_m;
+      if (std::abs(pa.n_camera.dot(pb.centroid_camera_m) - pa.rho_m) > ta ||
+          std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m) > tb)
+        continue;
+      const int ra = root(a), rb = root(b);
+      if (ra == rb) continue;
+      seg_merge_parent_[size_t(std::max(ra, rb))] = std::min(ra, rb);
+      any = true;
+    }
+  if (!any) return;
+  // Compact: roots keep their order; members' accumulators join their root's.
+  seg_merge_index_.assign(size_t(S), -1);
+  int n = 0;
+  for (int i = 0; i < S; ++i)
+    if (root(i) == i) seg_merge_index_[size_t(i)] = n++;
+  for (int i = 0; i < S; ++i) seg_merge_index_[size_t(i)] = seg_merge_index_[size_t(root(i))];
+  for (int i = 0; i < S; ++i) {
+    const int t = seg_merge_index_[size_t(i)];
+    if (root(i) == i) {
+      seg_weighted_[size_t(t)] = seg_weighted_[size_t(i)];
+      seg_origin_[size_t(t)] = seg_origin_[size_t(i)];
+      continue;
+    }
+    Weighted& d = seg_weighted_[size_t(t)];
+    const Weighted& o = seg_weighted_[size_t(i)];
+    d.w += o.w, d.z3 += o.z3, d.count += o.count;
+    for (int k = 0; k < 3; ++k) d.wp[k] += o.wp[k], d.s[k] += o.s[k];
+    for (int k = 0; k < 6; ++k) d.wpp[k] += o.wpp[k];
+    d.u0 = std::min(d.u0, o.u0), d.v0 = std::min(d.v0, o.v0), d.u1 = std::max(d.u1, o.u1), d.v1 = std::max(d.v1, o.v1);
+  }
+  for (int v = 0; v < height_; ++v) {
+    int32_t* lab = out->labels.ptr<int32_t>(v);
+    for (int u = 0; u < width_; ++u)
+      if (lab[u] >= 0) lab[u] = seg_merge_index_[size_t(lab[u])];
+  }
+  for (int& r : seg_remap_)
+    if (r >= 0) r = seg_merge_index_[size_t(r)];
+  out->segments.resize(size_t(n));
+  for (int s = 0; s < n; ++s) fitSegment(s, &out->segments[size_t(s)]);
 }
 
 void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
@@ -559,7 +701,9 @@ void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
   }
 }
 
-void PlaneSegmenter::run(const OrganizedCloud& cloud, PlaneSegmentation* out) {
+void PlaneSegmenter::run(const OrganizedCloud& cloud, PlaneSegmentation* out) { run(cloud, cv::Mat(), out); }
+
+void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, PlaneSegmentation* out) {
   if (cloud.width != width_ || cloud.height != height_) resize(cloud.width, cloud.height);
   out->labels.create(std::max(height_, 0), std::max(width_, 0), CV_32SC1);
   out->segments.clear();
@@ -568,6 +712,7 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, PlaneSegmentation* out) {
     out->labels.setTo(-1);
     return;
   }  // otherwise refinePixels() writes every label
+  computeCellColours(color_bgr);
   computeCells(cloud);
   growRegions();
   mergeRegions();

@@ -39,6 +39,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/StdVector>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -66,11 +67,23 @@ struct PlaneSegmenterOptions {
   double offset_mean_sigmas = 3.0;
   double offset_model_fraction = 1.0;
   double offset_floor_m = 0.003;  // real Kinect depth has mm-scale structured error at any range
+  // Colour (optional input): across neighbouring cells whose mean colours
+  // differ by more than colour_step (8-bit units, any channel) the offset test
+  // uses offset_model_fraction_colour_edge instead -- a picture 3 cm proud of
+  // a wall at 3.5 m is within one sigma of it, but not of its colour. 0: off
+  // (the default: on synthetic frames 24 lifts recall by ~1 point, on
+  // 7-Scenes it splits textured floors -- 41 vs 25 split surfaces in 10 frames).
+  int colour_step = 0;
+  double offset_model_fraction_colour_edge = 0.3;
   // Remove the depth noise's expected scatter before the cell and region fits
   // (unbiased normals for small far regions).
   bool ray_noise_correction = true;
   double grow_max_angle_deg = 30.0;    // and the cell normal within this (stops growing round creases)
   double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
+  // Finally, segments sharing >= merge_min_boundary_px boundary pixels that
+  // are parallel (merge_angle_deg) and on each other's plane become one.
+  bool merge_coplanar_segments = true;
+  int merge_min_boundary_px = 20;
   int merge_gap_cells = 1;             // regions this many cells apart may merge (0: only touching)
   double pixel_distance_sigmas = 3.0;  // refinement: a pixel joins a plane within this * its sigma_n
   double pixel_distance_floor_m = 0.001;
@@ -122,6 +135,10 @@ class PlaneSegmenter {
   // Segments `cloud` (its size should be K's; another size re-allocates the
   // buffers once). `out` is reused across frames: no per-pixel allocation.
   void run(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  // With the colour image registered to depth (CV_8UC3 BGR of the cloud's
+  // size; empty or another size: ignored), a depth step within the noise is
+  // taken as a surface boundary where the colour changes too (see colour_step).
+  void run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, PlaneSegmentation* out);
 
   const PlaneSegmenterOptions& options() const { return opt_; }
   const DepthNoiseModel& noise() const { return noise_; }
@@ -162,9 +179,14 @@ class PlaneSegmenter {
   void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finalFit(PlaneSegmentation* out);
   void clusterCovariance(PlaneSegmentation* out);
+  void fitSegment(int s, PlaneSegment* seg);
+  void mergeCoplanar(PlaneSegmentation* out);
   double sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
-  double offsetTolerance(const Fit& region, double region_points, const Eigen::Vector3d& centroid,
-                         double points) const;
+  double offsetTolerance(const Fit& region, double region_points, const Eigen::Vector3d& centroid, double points,
+                         double model_fraction) const;
+  Eigen::Vector4d cellColour(int cell) const;  // B, G, R, 1 (zero without colour)
+  double modelFraction(const Eigen::Vector4d& a, const Eigen::Vector4d& b, const Eigen::Vector4d& region) const;
+  void computeCellColours(const cv::Mat& color_bgr);
   int findRoot(int r);
 
   PinholeIntrinsics K_;
@@ -172,6 +194,8 @@ class PlaneSegmenter {
   DepthNoiseModel noise_;
   int width_ = 0, height_ = 0, cells_x_ = 0, cells_y_ = 0;
   double ray_noise2_ = 0;
+  cv::Mat cell_colour_;  // CV_8UC3 cells_y x cells_x mean colours
+  bool have_colour_ = false;
 
   // Per cell.
   std::vector<Sums> cell_sums_;
@@ -183,6 +207,7 @@ class PlaneSegmenter {
   // Per region (at most one per cell).
   std::vector<Sums> region_sums_;
   std::vector<Fit> region_fit_;
+  std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eigen::Vector4d>> region_colour_;  // B, G, R sums, cells
   std::vector<int> region_parent_;  // union-find for merging
   std::vector<int> region_cells_;
   std::vector<int> region_segment_;     // root region -> output segment, -1 none
@@ -203,6 +228,8 @@ class PlaneSegmenter {
   std::vector<Eigen::Matrix3d> seg_info_, seg_meat_;
   std::vector<double> seg_cluster_w_;
   std::vector<int> seg_clusters_;
+  std::vector<int> seg_adjacent_, seg_merge_parent_, seg_merge_index_;  // mergeCoplanar()
+  std::vector<double> seg_colour_;  // mergeCoplanar(): per segment B, G, R sums and the cell count
   // Compact copy of the candidate planes for the per-pixel loop; the noise
   // variance along n at p is z^2 (a (n.p)^2 + b) (DepthNoiseModel::varianceAlong
   // without its division).

@@ -11,8 +11,8 @@ target_link_libraries(facet_synth_bench PRIVATE facet_synth benchmark::benchmark
 target_compile_options(facet_synth_bench PRIVATE ${FACET_WARNINGS})
 
 # Planar segmentation per frame, with OpenCV contrib's RgbdPlane as a peer.
-find_package(OpenCV REQUIRED COMPONENTS rgbd)
+find_package(OpenCV REQUIRED COMPONENTS rgbd ximgproc)
 add_executable(facet_features_bench features_bench.cpp)
-target_link_libraries(facet_features_bench PRIVATE facet_features facet_synth opencv_rgbd benchmark::benchmark_main)
+target_link_libraries(facet_features_bench PRIVATE facet_features facet_synth opencv_rgbd opencv_ximgproc benchmark::benchmark_main)
 target_compile_definitions(facet_features_bench PRIVATE FACET_DATA_DIR="${FACET_DATA_DIR}")
 target_compile_options(facet_features_bench PRIVATE ${FACET_WARNINGS})

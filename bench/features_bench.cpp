@@ -5,16 +5,28 @@
 // peer. Back-projection is done beforehand (it is timed in facet_bench).
 // Counters: median_ms per frame (the bar: <= 5 ms), segments per frame, and
 // for the peer ratio_to_facet = its median / PlaneSegmenter's.
+//
+// 3-D line segments on the same frames: facet::features::LineExtractor
+// (planes computed beforehand; bar <= 4 ms median), OpenCV contrib's
+// cv::ximgproc::FastLineDetector (2-D only, on the grey image, defaults) as a
+// peer with ratio_to_facet = its median / LineExtractor's, and
+// PlaneSegmenter + LineExtractor together, and the whole FeatureExtractor
+// (planes, outlines, lines: the bar of <= 10 ms).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/rgbd.hpp>
+#include <opencv2/ximgproc/fast_line_detector.hpp>
 #include <string>
 #include <vector>
 
+#include "core/features/extractor.h"
+#include "core/features/lines.h"
 #include "core/features/planes.h"
 #include "core/point_cloud.h"
 #include "core/recording.h"
@@ -29,6 +41,7 @@ using namespace facet;
 struct Clouds {
   PinholeIntrinsics K;
   std::vector<OrganizedCloud> clouds;
+  std::vector<cv::Mat> grays;  // CV_8UC1 colour as recorded (7-Scenes: not registered to depth)
   std::string source;
 };
 
@@ -43,8 +56,11 @@ const Clouds& sevenScenes() {
     out.K = rec->calibration().depth;
     const BackProjector bp(rec->calibration());
     for (size_t i = 0; i < rec->size() && out.clouds.size() < 100; i += 10) {
+      const Frame f = rec->load(i);
       out.clouds.emplace_back();
-      bp.run(rec->load(i).depth_raw, &out.clouds.back());
+      bp.run(f.depth_raw, &out.clouds.back());
+      out.grays.emplace_back();
+      if (!f.color_bgr.empty()) cv::cvtColor(f.color_bgr, out.grays.back(), cv::COLOR_BGR2GRAY);
     }
     out.source = "7-Scenes redkitchen seq01";
     return out;
@@ -71,6 +87,8 @@ const Clouds& synthetic() {
           renderSensorFrame(scene, bvh, cameraPose(p.position_m, p.yaw_rad, p.pitch_rad), s, i, 2);
       out.clouds.emplace_back();
       bp.run(f.depth_raw, &out.clouds.back());
+      out.grays.emplace_back();
+      cv::cvtColor(f.color_bgr, out.grays.back(), cv::COLOR_BGR2GRAY);
     }
     out.source = "synthetic";
     return out;
@@ -141,5 +159,148 @@ void BM_RgbdPlane_7Scenes(benchmark::State& state) {
   state.SetLabel(c.source);
 }
 BENCHMARK(BM_RgbdPlane_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// Plane segmentations of every frame, computed once (not timed by the line
+// benchmarks).
+const std::vector<features::PlaneSegmentation>& planesOf(const Clouds& c) {
+  static std::map<const Clouds*, std::vector<features::PlaneSegmentation>> cache;  // nodes never move
+  auto it = cache.find(&c);
+  if (it != cache.end()) return it->second;
+  std::vector<features::PlaneSegmentation>& planes = cache[&c];
+  planes.resize(c.clouds.size());
+  features::PlaneSegmenter seg(c.K);
+  for (size_t i = 0; i < c.clouds.size(); ++i) seg.run(c.clouds[i], &planes[i]);
+  return planes;
+}
+
+double lines_median_ms = 0;
+
+void runLines(benchmark::State& state, const Clouds& c, bool remember) {
+  if (c.clouds.empty()) {
+    state.SkipWithError("no frames (FACET_DATA_DIR/7scenes-redkitchen-seq01 missing)");
+    return;
+  }
+  const std::vector<features::PlaneSegmentation>& planes = planesOf(c);
+  features::LineExtractor lx(c.K);
+  features::LineSet out;
+  std::vector<double> ms;
+  size_t i = 0, lines = 0, occluding = 0, intersections = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % c.clouds.size();
+    const auto t0 = std::chrono::steady_clock::now();
+    lx.run(c.clouds[k], planes[k], cv::Mat(), &out);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    lines += out.lines.size();
+    for (const features::LineSegment3D& l : out.lines) {
+      occluding += l.type == features::LineType::kOccluding;
+      intersections += l.type == features::LineType::kIntersection;
+    }
+    benchmark::DoNotOptimize(out.lines.data());
+  }
+  const double n = double(std::max<size_t>(i, 1));
+  state.counters["median_ms"] = median(ms);
+  state.counters["lines"] = double(lines) / n;
+  state.counters["occluding"] = double(occluding) / n;
+  state.counters["intersections"] = double(intersections) / n;
+  if (remember) lines_median_ms = median(ms);
+  state.SetLabel(c.source);
+}
+
+void BM_LineExtractor_7Scenes(benchmark::State& state) { runLines(state, sevenScenes(), true); }
+BENCHMARK(BM_LineExtractor_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_LineExtractor_Synthetic(benchmark::State& state) { runLines(state, synthetic(), false); }
+BENCHMARK(BM_LineExtractor_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The peer: FastLineDetector (Lee et al. 2014) with its defaults on the grey
+// image. It finds 2-D segments only: no depth, no 3-D fit, no covariance.
+void BM_FastLineDetector_7Scenes(benchmark::State& state) {
+  const Clouds& c = sevenScenes();
+  if (c.grays.empty() || c.grays[0].empty()) {
+    state.SkipWithError("no frames");
+    return;
+  }
+  cv::Ptr<cv::ximgproc::FastLineDetector> fld = cv::ximgproc::createFastLineDetector();
+  std::vector<cv::Vec4f> lines;
+  std::vector<double> ms;
+  size_t i = 0, count = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fld->detect(c.grays[i++ % c.grays.size()], lines);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    count += lines.size();
+  }
+  state.counters["median_ms"] = median(ms);
+  state.counters["lines"] = double(count) / double(std::max<size_t>(i, 1));
+  if (lines_median_ms > 0) state.counters["ratio_to_facet"] = median(ms) / lines_median_ms;
+  state.SetLabel(c.source);
+}
+BENCHMARK(BM_FastLineDetector_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The whole per-frame geometric extraction: planes, then lines.
+void runPlanesAndLines(benchmark::State& state, const Clouds& c) {
+  if (c.clouds.empty()) {
+    state.SkipWithError("no frames (FACET_DATA_DIR/7scenes-redkitchen-seq01 missing)");
+    return;
+  }
+  features::PlaneSegmenter seg(c.K);
+  features::LineExtractor lx(c.K);
+  features::PlaneSegmentation planes;
+  features::LineSet out;
+  std::vector<double> ms;
+  size_t i = 0, lines = 0, segments = 0;
+  for (auto _ : state) {
+    const OrganizedCloud& cloud = c.clouds[i++ % c.clouds.size()];
+    const auto t0 = std::chrono::steady_clock::now();
+    seg.run(cloud, &planes);
+    lx.run(cloud, planes, cv::Mat(), &out);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    lines += out.lines.size();
+    segments += planes.segments.size();
+  }
+  const double n = double(std::max<size_t>(i, 1));
+  state.counters["median_ms"] = median(ms);
+  state.counters["lines"] = double(lines) / n;
+  state.counters["segments"] = double(segments) / n;
+  state.SetLabel(c.source);
+}
+
+void BM_PlanesAndLines_7Scenes(benchmark::State& state) { runPlanesAndLines(state, sevenScenes()); }
+BENCHMARK(BM_PlanesAndLines_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_PlanesAndLines_Synthetic(benchmark::State& state) { runPlanesAndLines(state, synthetic()); }
+BENCHMARK(BM_PlanesAndLines_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The whole extraction as `facet features` runs it: FeatureExtractor =
+// planes, outlines (boundary polygons + triangulation), lines; the bar of
+// <= 10 ms is for this. Counters: median of the whole and of each stage.
+void runExtractor(benchmark::State& state, const Clouds& c) {
+  if (c.clouds.empty()) {
+    state.SkipWithError("no frames (FACET_DATA_DIR/7scenes-redkitchen-seq01 missing)");
+    return;
+  }
+  features::FeatureExtractor ex(c.K);
+  features::FrameFeatures f;
+  std::vector<double> ms, planes_ms, outlines_ms, lines_ms;
+  size_t i = 0;
+  for (auto _ : state) {
+    const OrganizedCloud& cloud = c.clouds[i++ % c.clouds.size()];
+    const auto t0 = std::chrono::steady_clock::now();
+    ex.run(cloud, cv::Mat(), &f);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    planes_ms.push_back(f.planes_ms), outlines_ms.push_back(f.outlines_ms), lines_ms.push_back(f.lines_ms);
+  }
+  state.counters["median_ms"] = median(ms);
+  state.counters["planes_ms"] = median(planes_ms);
+  state.counters["outlines_ms"] = median(outlines_ms);
+  state.counters["lines_ms"] = median(lines_ms);
+  state.SetLabel(c.source);
+}
+
+void BM_FeatureExtractor_7Scenes(benchmark::State& state) { runExtractor(state, sevenScenes()); }
+BENCHMARK(BM_FeatureExtractor_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_FeatureExtractor_Synthetic(benchmark::State& state) { runExtractor(state, synthetic()); }
+BENCHMARK(BM_FeatureExtractor_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace

@@ -39,6 +39,11 @@ target_compile_options(facet_synth PRIVATE ${FACET_WARNINGS})
 add_library(facet_features
   features/depth_noise.cpp
   features/planes.cpp
+  features/lines.cpp
+  features/lines_planes.cpp
+  features/outline.cpp
+  features/extractor.cpp
+  features/overlay.cpp
 )
 target_link_libraries(facet_features PUBLIC facet_core)
 target_compile_options(facet_features PRIVATE ${FACET_WARNINGS})

@@ -37,6 +37,28 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"synth.flying_pixel", 0.25, 0, 1, false, "Probability that a kept edge pixel mixes foreground and background depth"},
       {"synth.read_noise", 1.5, 0, 20, false, "Colour read noise, 8-bit units"},
       {"synth.queries_per_place", 1, 1, 100, true, "Queries per place and subset (bench size uses at least 5)"},
+      // Feature extraction (core/features/extractor.h maps these onto the
+      // option structs; tests/features_params_test.cpp keeps the defaults equal).
+      {"planes.cell_size_px", 16, 4, 128, true, "Plane segmentation cell size (40 x 30 cells on 640 x 480)"},
+      {"planes.min_pixels", 500, 3, 1e6, true, "Plane segments with fewer pixels are dropped"},
+      {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},
+      {"planes.merge_angle_deg", 5, 0.1, 89, false, "Regions whose normals are within this and whose points fit merge"},
+      {"planes.pixel_distance_sigmas", 3, 0.5, 20, false, "A pixel joins a plane within this many sigma of it"},
+      {"planes.covariance_inflation", 10, 0.01, 1000, false,
+       "Multiplies the independent-pixel (s1, s2, rho) covariance (10: calibrated on synthetic ground truth)"},
+      {"planes.disparity_sigma_px", 0.07, 0.001, 2, false,
+       "Depth noise model: disparity sigma incl. 1/8 px quantisation (sigma_z = z^2 sigma_d / (f b))"},
+      {"outline.extract_outlines", 1, 0, 1, true, "Compute boundary polygons and triangulated outlines of the segments"},
+      {"outline.simplify_px", 1.5, 0, 50, false, "Boundary polygon simplification tolerance"},
+      {"outline.min_hole_px", 200, 0, 1e6, true, "Holes in a segment smaller than this are filled"},
+      {"lines.extract_lines", 1, 0, 1, true, "Extract 3-D line segments"},
+      {"lines.max_lines", 50, 1, 10000, true, "Keep the longest (3-D) line segments, at most this many"},
+      {"lines.min_length_px", 20, 2, 10000, true, "Shortest line segment kept, in the image"},
+      {"lines.min_length_m", 0.05, 0, 10, false, "Shortest line segment kept, in 3-D"},
+      {"lines.split_tolerance_px", 2, 0.1, 50, false, "Edge chains are split until straight within this"},
+      {"lines.min_intersection_angle_deg", 20, 1, 89, false,
+       "Plane-plane intersection lines only between planes at least this far from parallel"},
+      {"lines.colour_edges", 0, 0, 1, true, "Also colour (Canny) edges lying on a plane segment"},
   };
   return k;
 }

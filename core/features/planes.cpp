@@ -501,17 +501,18 @@ void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
       dropped = true;
     }
   }
-  if (dropped || kept != int(seg_fit_.size()))
+  out->segments.resize(size_t(kept));
+  seg_info_.resize(size_t(kept)), seg_meat_.resize(size_t(kept));
+  seg_cluster_w_.resize(size_t(kept)), seg_clusters_.resize(size_t(kept));
+  for (int s = 0; s < kept; ++s) fitSegment(s, &out->segments[size_t(s)]);
+  const bool merged = opt_.merge_coplanar_segments && mergeCoplanar(out);
+  // One pass renumbers the labels from candidates to the final segments.
+  if (dropped || merged || kept != int(seg_fit_.size()))
     for (int v = 0; v < height_; ++v) {
       int32_t* lab = out->labels.ptr<int32_t>(v);
       for (int u = 0; u < width_; ++u)
         if (lab[u] >= 0) lab[u] = seg_remap_[size_t(lab[u])];
     }
-  out->segments.resize(size_t(kept));
-  seg_info_.resize(size_t(kept)), seg_meat_.resize(size_t(kept));
-  seg_cluster_w_.resize(size_t(kept)), seg_clusters_.resize(size_t(kept));
-  for (int s = 0; s < kept; ++s) fitSegment(s, &out->segments[size_t(s)]);
-  if (opt_.merge_coplanar_segments) mergeCoplanar(out);
   clusterCovariance(out);
 }
 
@@ -563,23 +564,27 @@ void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
   }
 }
 
-void PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
+bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
   // Cell-level merging misses surfaces whose halves only touch through
   // boundary cells, or whose region planes were tilted by real sensors'
-  // low-frequency distortion. Here whole segments that share a boundary, are
+  // low-frequency distortion. Here whole segments that are neighbours, are
   // parallel within merge_angle_deg and whose centroids lie on each other's
   // plane (within offset_model_fraction sigma + offset_floor_m) become one.
   const int S = int(out->segments.size());
-  if (S < 2) return;
+  if (S < 2) return false;
+  // Neighbourhood from the cells' candidate lists (segments present within
+  // one cell of each other), which costs no pixel pass: counts of cells where
+  // both are candidates.
   seg_adjacent_.assign(size_t(S) * size_t(S), 0);
-  for (int v = 0; v < height_; ++v) {
-    const int32_t* lab = out->labels.ptr<int32_t>(v);
-    const int32_t* below = v + 1 < height_ ? out->labels.ptr<int32_t>(v + 1) : nullptr;
-    for (int u = 0; u < width_; ++u) {
-      const int a = lab[u];
+  for (size_t c = 0; c + 0 < cell_planar_.size(); ++c) {
+    const int* cand = &cell_candidates_[10 * c];
+    for (int i = 1; i <= cand[0]; ++i) {
+      const int a = seg_remap_[size_t(cand[i])];
       if (a < 0) continue;
-      if (u + 1 < width_ && lab[u + 1] >= 0 && lab[u + 1] != a) ++seg_adjacent_[size_t(a) * S + size_t(lab[u + 1])];
-      if (below && below[u] >= 0 && below[u] != a) ++seg_adjacent_[size_t(a) * S + size_t(below[u])];
+      for (int j = i + 1; j <= cand[0]; ++j) {
+        const int b = seg_remap_[size_t(cand[j])];
+        if (b >= 0 && b != a) ++seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))];
+      }
     }
   }
   seg_merge_parent_.resize(size_t(S));
@@ -611,7 +616,7 @@ void PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
   bool any = false;
   for (int a = 0; a < S; ++a)
     for (int b = a + 1; b < S; ++b) {
-      if (seg_adjacent_[size_t(a) * S + b] + seg_adjacent_[size_t(b) * S + a] < opt_.merge_min_boundary_px) continue;
+      if (seg_adjacent_[size_t(a) * S + b] < opt_.merge_min_shared_cells) continue;
       const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
       if (pa.n_camera.dot(pb.n_camera) < cos_merge) continue;
       // Both planes are fitted from thousands of pixels, so only the
@@ -627,7 +632,7 @@ void PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
       seg_merge_parent_[size_t(std::max(ra, rb))] = std::min(ra, rb);
       any = true;
     }
-  if (!any) return;
+  if (!any) return false;
   // Compact: roots keep their order; members' accumulators join their root's.
   seg_merge_index_.assign(size_t(S), -1);
   int n = 0;
@@ -648,15 +653,11 @@ void PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
     for (int k = 0; k < 6; ++k) d.wpp[k] += o.wpp[k];
     d.u0 = std::min(d.u0, o.u0), d.v0 = std::min(d.v0, o.v0), d.u1 = std::max(d.u1, o.u1), d.v1 = std::max(d.v1, o.v1);
   }
-  for (int v = 0; v < height_; ++v) {
-    int32_t* lab = out->labels.ptr<int32_t>(v);
-    for (int u = 0; u < width_; ++u)
-      if (lab[u] >= 0) lab[u] = seg_merge_index_[size_t(lab[u])];
-  }
   for (int& r : seg_remap_)
     if (r >= 0) r = seg_merge_index_[size_t(r)];
   out->segments.resize(size_t(n));
   for (int s = 0; s < n; ++s) fitSegment(s, &out->segments[size_t(s)]);
+  return true;
 }
 
 void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {

@@ -80,10 +80,11 @@ struct PlaneSegmenterOptions {
   bool ray_noise_correction = true;
   double grow_max_angle_deg = 30.0;    // and the cell normal within this (stops growing round creases)
   double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
-  // Finally, segments sharing >= merge_min_boundary_px boundary pixels that
-  // are parallel (merge_angle_deg) and on each other's plane become one.
+  // Finally, segments that are neighbours (candidates together in at least
+  // merge_min_shared_cells cells' 3 x 3 neighbourhoods), parallel within
+  // merge_angle_deg and on each other's plane become one.
   bool merge_coplanar_segments = true;
-  int merge_min_boundary_px = 20;
+  int merge_min_shared_cells = 2;
   int merge_gap_cells = 1;             // regions this many cells apart may merge (0: only touching)
   double pixel_distance_sigmas = 3.0;  // refinement: a pixel joins a plane within this * its sigma_n
   double pixel_distance_floor_m = 0.001;
@@ -180,7 +181,7 @@ class PlaneSegmenter {
   void finalFit(PlaneSegmentation* out);
   void clusterCovariance(PlaneSegmentation* out);
   void fitSegment(int s, PlaneSegment* seg);
-  void mergeCoplanar(PlaneSegmentation* out);
+  bool mergeCoplanar(PlaneSegmentation* out);  // true when segments merged (labels then need seg_remap_)
   double sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
   double offsetTolerance(const Fit& region, double region_points, const Eigen::Vector3d& centroid, double points,
                          double model_fraction) const;

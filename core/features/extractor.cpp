@@ -1,0 +1,68 @@
+#include "core/features/extractor.h"
+
+#include <chrono>
+#include <opencv2/imgproc.hpp>
+
+namespace facet::features {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
+  FeatureExtractorOptions o;
+  o.planes.cell_size_px = p.getInt("planes.cell_size_px");
+  o.planes.min_pixels = p.getInt("planes.min_pixels");
+  o.planes.grow_max_angle_deg = p.get("planes.grow_max_angle_deg");
+  o.planes.merge_angle_deg = p.get("planes.merge_angle_deg");
+  o.planes.pixel_distance_sigmas = p.get("planes.pixel_distance_sigmas");
+  o.planes.covariance_inflation = p.get("planes.covariance_inflation");
+  o.planes.noise.disparity_sigma_px = p.get("planes.disparity_sigma_px");
+  o.outlines = p.getInt("outline.extract_outlines") != 0;
+  o.outline.simplify_px = p.get("outline.simplify_px");
+  o.outline.min_hole_px = p.getInt("outline.min_hole_px");
+  o.line_segments = p.getInt("lines.extract_lines") != 0;
+  o.lines.max_lines = p.getInt("lines.max_lines");
+  o.lines.min_length_px = p.getInt("lines.min_length_px");
+  o.lines.min_length_m = p.get("lines.min_length_m");
+  o.lines.split_tolerance_px = p.get("lines.split_tolerance_px");
+  o.lines.min_intersection_angle_deg = p.get("lines.min_intersection_angle_deg");
+  o.lines.colour_edges = p.getInt("lines.colour_edges") != 0;
+  o.planes.Check();
+  o.outline.Check();
+  o.lines.Check();
+  return o;
+}
+
+FeatureExtractor::FeatureExtractor(const PinholeIntrinsics& K, const FeatureExtractorOptions& options)
+    : opt_(options), planes_(K, options.planes), outlines_(K, options.outline),
+      lines_(K, options.lines, options.planes.noise) {}
+
+void FeatureExtractor::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, FrameFeatures* out) {
+  auto t0 = std::chrono::steady_clock::now();
+  planes_.run(cloud, color_bgr, &out->planes);
+  out->planes_ms = msSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  if (opt_.outlines)
+    outlines_.run(out->planes, &out->outlines);
+  else
+    out->outlines.clear();
+  out->outlines_ms = msSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  if (opt_.line_segments) {
+    if (opt_.lines.colour_edges && color_bgr.type() == CV_8UC3)
+      cv::cvtColor(color_bgr, gray_, cv::COLOR_BGR2GRAY);
+    else
+      gray_.release();
+    lines_.run(cloud, out->planes, gray_, &out->lines);
+  }
+  else
+    out->lines = LineSet{};
+  out->lines_ms = msSince(t0);
+}
+
+}  // namespace facet::features

@@ -12,7 +12,7 @@ list(SORT FACET_CPU_TEST_SOURCES)
 foreach(src IN LISTS FACET_CPU_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE facet_core facet_features facet_synth nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE facet_core facet_features facet_synth facet_maps nlohmann_json::nlohmann_json GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     FACET_DATA_DIR="${FACET_DATA_DIR}"

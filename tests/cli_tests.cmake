@@ -35,4 +35,5 @@ facet_cli_test(params_list 0 "render.point_size_px +2 +\\[1, 32\\]" -- $<TARGET_
 facet_cli_test(param_not_integer 2 "render.stride_px = 2.5 must be a whole number" -- $<TARGET_FILE:facet> info ${_scratch}/empty-folder --set render.stride_px=2.5)
 facet_cli_test(param_unknown 2 "unknown parameter 'render.colour'; in render: render.width_px" -- $<TARGET_FILE:facet> info ${_scratch}/empty-folder --set render.colour=1)
 facet_cli_test(features_bad_range 2 "--frames 5:2 is empty or outside 0:1000" --needs ${_7s} -- $<TARGET_FILE:facet> features ${_7s} --frames 5:2 --out ${_scratch}/features)
-facet_cli_test(features_7scenes 0 "2 frames, [0-9]+ plane segments" --needs ${_7s} -- $<TARGET_FILE:facet> features ${_7s} --frames 300:302 --out ${_scratch}/features)
+facet_cli_test(features_7scenes 0 "2 frames, [0-9]+ plane segments, [1-9][0-9]* line segments" --needs ${_7s} -- $<TARGET_FILE:facet> features ${_7s} --frames 300:302 --out ${_scratch}/features)
+facet_cli_test(features_bad_param 2 "--max-lines: Value 0 not in range 1" --needs ${_7s} -- $<TARGET_FILE:facet> features ${_7s} --frames 0:1 --max-lines 0 --out ${_scratch}/features)

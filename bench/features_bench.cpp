@@ -274,12 +274,14 @@ BENCHMARK(BM_PlanesAndLines_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2
 // The whole extraction as `facet features` runs it: FeatureExtractor =
 // planes, outlines (boundary polygons + triangulation), lines; the bar of
 // <= 10 ms is for this. Counters: median of the whole and of each stage.
-void runExtractor(benchmark::State& state, const Clouds& c) {
+void runExtractor(benchmark::State& state, const Clouds& c, int threads = 1) {
   if (c.clouds.empty()) {
     state.SkipWithError("no frames (FACET_DATA_DIR/7scenes-redkitchen-seq01 missing)");
     return;
   }
-  features::FeatureExtractor ex(c.K);
+  features::FeatureExtractorOptions options;
+  options.threads = threads;
+  features::FeatureExtractor ex(c.K, options);
   features::FrameFeatures f;
   std::vector<double> ms, planes_ms, outlines_ms, lines_ms;
   size_t i = 0;
@@ -302,5 +304,9 @@ BENCHMARK(BM_FeatureExtractor_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2
 
 void BM_FeatureExtractor_Synthetic(benchmark::State& state) { runExtractor(state, synthetic()); }
 BENCHMARK(BM_FeatureExtractor_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// Both cores: the outlines beside the lines (extract.threads = 2). Wall time.
+void BM_FeatureExtractor2Threads_7Scenes(benchmark::State& state) { runExtractor(state, sevenScenes(), 2); }
+BENCHMARK(BM_FeatureExtractor2Threads_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 }  // namespace

@@ -45,5 +45,5 @@ add_library(facet_features
   features/extractor.cpp
   features/overlay.cpp
 )
-target_link_libraries(facet_features PUBLIC facet_core)
+target_link_libraries(facet_features PUBLIC facet_core PRIVATE Threads::Threads)
 target_compile_options(facet_features PRIVATE ${FACET_WARNINGS})

@@ -39,6 +39,8 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"synth.queries_per_place", 1, 1, 100, true, "Queries per place and subset (bench size uses at least 5)"},
       // Feature extraction (core/features/extractor.h maps these onto the
       // option structs; tests/features_params_test.cpp keeps the defaults equal).
+      {"extract.threads", 1, 1, 2, true,
+       "Threads for one frame's features: 2 builds the outlines beside the line extraction"},
       {"planes.cell_size_px", 16, 4, 128, true, "Plane segmentation cell size (40 x 30 cells on 640 x 480)"},
       {"planes.min_pixels", 500, 3, 1e6, true, "Plane segments with fewer pixels are dropped"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},

@@ -138,3 +138,27 @@ TEST(FeatureExtractor, JsonAndOverlaySayWhatWasFound) {
   cv::cvtColor(right, grey, cv::COLOR_BGR2GRAY);
   EXPECT_GT(cv::countNonZero(grey), grey.total() / 2);
 }
+
+TEST(FeatureExtractor, TwoThreadsGiveTheSameFeatures) {
+  const fs::path dir = test::dataDir() / "icl-nuim-livingroom1";
+  if (!fs::exists(dir)) GTEST_SKIP() << dir << " is absent";
+  auto rec = openRecording(dir);
+  const BackProjector bp(rec->calibration());
+  FeatureExtractorOptions two;
+  two.threads = 2;
+  FeatureExtractor ex1(rec->calibration().depth), ex2(rec->calibration().depth, two);
+  OrganizedCloud cloud;
+  FrameFeatures a, b;
+  for (size_t i : {size_t(0), size_t(100)}) {
+    const Frame frame = rec->load(i);
+    bp.run(frame.depth_raw, &cloud);
+    ex1.run(cloud, frame.color_registered, &a);
+    ex2.run(cloud, frame.color_registered, &b);
+    ASSERT_EQ(a.planes.segments.size(), b.planes.segments.size());
+    ASSERT_EQ(a.outlines.size(), b.outlines.size());
+    for (size_t k = 0; k < a.outlines.size(); ++k) EXPECT_EQ(a.outlines[k].triangles, b.outlines[k].triangles);
+    ASSERT_EQ(a.lines.lines.size(), b.lines.lines.size());
+    for (size_t k = 0; k < a.lines.lines.size(); ++k)
+      EXPECT_EQ(a.lines.lines[k].p0_camera_m, b.lines.lines[k].p0_camera_m);
+  }
+}

@@ -88,6 +88,7 @@ void addFeaturesCommand(CLI::App& app) {
   addRecordingFlags(*cmd, a->rec, a->calibration, a->params);
   cmd->add_option("--frames", a->frames, "Frame range A:B (B exclusive), A: or A")->default_val("0:1");
   cmd->add_option("--out,-o", a->out, "Output folder")->required();
+  addParamFlags(*cmd, a->params, "extract");
   addParamFlags(*cmd, a->params, "planes");
   addParamFlags(*cmd, a->params, "outline");
   addParamFlags(*cmd, a->params, "lines");

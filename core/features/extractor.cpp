@@ -1,6 +1,7 @@
 #include "core/features/extractor.h"
 
 #include <chrono>
+#include <thread>
 #include <opencv2/imgproc.hpp>
 
 namespace facet::features {
@@ -32,6 +33,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.lines.split_tolerance_px = p.get("lines.split_tolerance_px");
   o.lines.min_intersection_angle_deg = p.get("lines.min_intersection_angle_deg");
   o.lines.colour_edges = p.getInt("lines.colour_edges") != 0;
+  o.threads = p.getInt("extract.threads");
   o.planes.Check();
   o.outline.Check();
   o.lines.Check();
@@ -46,23 +48,35 @@ void FeatureExtractor::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr
   auto t0 = std::chrono::steady_clock::now();
   planes_.run(cloud, color_bgr, &out->planes);
   out->planes_ms = msSince(t0);
-  t0 = std::chrono::steady_clock::now();
-  if (opt_.outlines)
-    outlines_.run(out->planes, &out->outlines);
-  else
-    out->outlines.clear();
-  out->outlines_ms = msSince(t0);
-  t0 = std::chrono::steady_clock::now();
-  if (opt_.line_segments) {
-    if (opt_.lines.colour_edges && color_bgr.type() == CV_8UC3)
-      cv::cvtColor(color_bgr, gray_, cv::COLOR_BGR2GRAY);
+  auto outlines = [&] {
+    const auto t = std::chrono::steady_clock::now();
+    if (opt_.outlines)
+      outlines_.run(out->planes, &out->outlines);
     else
-      gray_.release();
-    lines_.run(cloud, out->planes, gray_, &out->lines);
+      out->outlines.clear();
+    out->outlines_ms = msSince(t);
+  };
+  auto lines = [&] {
+    const auto t = std::chrono::steady_clock::now();
+    if (opt_.line_segments) {
+      if (opt_.lines.colour_edges && color_bgr.type() == CV_8UC3)
+        cv::cvtColor(color_bgr, gray_, cv::COLOR_BGR2GRAY);
+      else
+        gray_.release();
+      lines_.run(cloud, out->planes, gray_, &out->lines);
+    } else {
+      out->lines = LineSet{};
+    }
+    out->lines_ms = msSince(t);
+  };
+  if (opt_.threads >= 2 && opt_.outlines && opt_.line_segments) {
+    std::thread worker(outlines);  // touches only outlines_ and out->outlines*
+    lines();
+    worker.join();
+  } else {
+    outlines();
+    lines();
   }
-  else
-    out->lines = LineSet{};
-  out->lines_ms = msSince(t0);
 }
 
 }  // namespace facet::features

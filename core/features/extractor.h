@@ -22,6 +22,9 @@ struct FeatureExtractorOptions {
   LineExtractorOptions lines;
   bool outlines = true;  // boundary polygons + triangulation (for drawing and export)
   bool line_segments = true;
+  // 2: the outlines are built on a second thread while the lines are
+  // extracted (both only read the planes and the cloud).
+  int threads = 1;
 };
 
 // The options from the parameter registry's "planes", "lines" and "outline"

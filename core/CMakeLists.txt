@@ -39,9 +39,11 @@ target_compile_options(facet_synth PRIVATE ${FACET_WARNINGS})
 add_library(facet_features
   features/depth_noise.cpp
   features/planes.cpp
+  features/plane_fit.cpp
   features/lines.cpp
   features/lines_planes.cpp
   features/outline.cpp
+  features/outline_triangulate.cpp
   features/extractor.cpp
   features/overlay.cpp
 )

@@ -4,8 +4,10 @@
 # the facet binary changes), describe and render it; then do the same on a
 # real recording when one is given or ../shared/data is present.
 #   scripts/run.sh [RECORDING]
-# Writes out/synth-small/ (contact_sheet.png, manifest.json, map/, queries/)
-# and out/render-synth.png, out/render.png.
+# Writes out/synth-small/ (contact_sheet.png, manifest.json, map/, queries/),
+# out/render-synth.png, out/render.png, and the per-frame features (planes,
+# outlines, 3-D lines: JSON + overlay PNG) in out/features-synth/ and
+# out/features/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -20,6 +22,7 @@ fi
 echo "run: contact sheet of map and query frames: $demo/contact_sheet.png"
 $facet info $demo/map --stride 4
 $facet render $demo/map --frame 1 --out out/render-synth.png
+$facet features $demo/map --frames 0:4 --out out/features-synth
 
 rec=${1:-../shared/data/7scenes-redkitchen-seq01}
 if [[ ! -e "$rec" ]]; then
@@ -32,4 +35,5 @@ if $facet info "$rec" --no-scan --json | grep -q '"format": "7scenes"'; then
 fi
 $facet info "$rec" "${extra[@]}"
 $facet render "$rec" "${extra[@]}" --frame 0 --out out/render.png
-echo "run: wrote out/render-synth.png and out/render.png"
+$facet features "$rec" "${extra[@]}" --frames 0:10 --out out/features
+echo "run: wrote out/render-synth.png, out/render.png, out/features-synth/ and out/features/ (open the PNGs)"

@@ -18,10 +18,13 @@
 #include "core/synth/dataset.h"
 #include "core/synth/sensor.h"
 #include "synth_world.h"
+#include "test_stats.h"
 
 using namespace facet;
 using namespace facet::features;
 using namespace facet::synth;
+using facet::test::median;
+using facet::test::percentile;
 
 namespace {
 
@@ -35,16 +38,6 @@ RgbdCalibration calibrationOf(const SensorModel& s) {
   return c;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
-}
 
 }  // namespace
 

@@ -2,6 +2,7 @@
 // (synth_test, planes_test): built once per test binary.
 #pragma once
 
+#include "core/camera.h"
 #include "core/synth/building.h"
 #include "core/synth/bvh.h"
 #include "core/synth/dataset.h"
@@ -17,6 +18,14 @@ struct SynthWorld {
     return synth::cameraPose(p.position_m, p.yaw_rad, p.pitch_rad);
   }
 };
+
+// A registered camera pair with K for both and `units` raw depth per metre.
+inline RgbdCalibration calibrationFor(const PinholeIntrinsics& K, double units) {
+  RgbdCalibration c;
+  c.depth = c.color = K;
+  c.depth_units_per_m = units;
+  return c;
+}
 
 inline const SynthWorld& synthWorld() {
   static const SynthWorld w;

@@ -1,0 +1,233 @@
+// PlaneSegmenter, segment level: the weighted refit of each segment, the
+// merging of touching coplanar segments, and the (s1, s2, rho) covariance
+// (independent-pixel information plus a cluster-robust term). See planes.h.
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "core/features/planes.h"
+#include "core/features/planes_internal.h"
+
+namespace facet::features {
+
+using internal::kDegToRad;
+using internal::momentsToMatrix;
+
+void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
+  // Drop small segments (and any whose fit degenerates), renumbering the rest.
+  seg_remap_.assign(seg_fit_.size(), -1);
+  seg_origin_.resize(seg_fit_.size());
+  int kept = 0;
+  bool dropped = false;
+  for (size_t s = 0; s < seg_fit_.size(); ++s) {
+    if (seg_weighted_[s].count >= opt_.min_pixels && seg_weighted_[s].w > 0) {
+      seg_remap_[s] = kept;
+      seg_origin_[size_t(kept)] = int(s);
+      if (int(s) != kept) seg_weighted_[size_t(kept)] = seg_weighted_[s];
+      ++kept;
+    } else if (seg_weighted_[s].count > 0) {
+      dropped = true;
+    }
+  }
+  out->segments.resize(size_t(kept));
+  seg_info_.resize(size_t(kept)), seg_meat_.resize(size_t(kept));
+  seg_cluster_w_.resize(size_t(kept)), seg_clusters_.resize(size_t(kept));
+  for (int s = 0; s < kept; ++s) fitSegment(s, &out->segments[size_t(s)]);
+  const bool merged = opt_.merge_coplanar_segments && mergeCoplanar(out);
+  // One pass renumbers the labels from candidates to the final segments.
+  if (dropped || merged || kept != int(seg_fit_.size()))
+    for (int v = 0; v < height_; ++v) {
+      int32_t* lab = out->labels.ptr<int32_t>(v);
+      for (int u = 0; u < width_; ++u)
+        if (lab[u] >= 0) lab[u] = seg_remap_[size_t(lab[u])];
+    }
+  clusterCovariance(out);
+}
+
+void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  PlaneSegment& seg = *out_seg;
+  {
+    const Weighted& a = seg_weighted_[size_t(s)];
+    // Weighted PCA: the plane minimising sum_i w_i (n . p_i - rho)^2.
+    const Eigen::Vector3d wp(a.wp[0], a.wp[1], a.wp[2]);
+    const Eigen::Matrix3d wpp = momentsToMatrix(a.wpp);
+    const Eigen::Vector3d mu = wp / a.w;
+    // (No noise-bias correction here, unlike the cell fits: over whole
+    // segments it measured worse -- median normal error 0.09 -> 0.17 deg.)
+    es.compute(wpp / a.w - mu * mu.transpose());
+    Eigen::Vector3d n = es.eigenvectors().col(0);
+    if (es.info() != Eigen::Success || !n.allFinite()) n = seg_fit_[size_t(seg_origin_[size_t(s)])].n;
+    if (n.dot(mu) > 0) n = -n;
+    Eigen::Vector3d ex = es.eigenvectors().col(2);
+    ex = (ex - ex.dot(n) * n).normalized();
+    if (!ex.allFinite()) ex = n.unitOrthogonal();
+    seg.n_camera = n;
+    seg.rho_m = n.dot(mu);
+    seg.centroid_camera_m = Eigen::Vector3d(a.s[0], a.s[1], a.s[2]) / a.count;
+    seg.pixel_count = a.count;
+    seg.area_m2 = a.z3 / (std::abs(seg.rho_m) * K_.fx * K_.fy);  // dA = z^3 / (|rho| fx fy) per pixel
+    seg.R_camera_segment.col(0) = ex;
+    seg.R_camera_segment.col(1) = n.cross(ex);
+    seg.R_camera_segment.col(2) = n;
+    // sum_i w_i r_i^2 from the weighted moments: n^T S n - 2 rho n.s + rho^2 w.
+    const double chi2 = n.dot(wpp * n) - 2 * seg.rho_m * n.dot(wp) + seg.rho_m * seg.rho_m * a.w;
+    seg.normalised_rms = std::sqrt(std::max(chi2, 0.0) / a.count);
+    seg.bbox_px = Eigen::Vector4i(a.u0, a.v0, a.u1, a.v1);
+    // Information of (s1, s2, rho): residual r_i = s1 e1.p + s2 e2.p - d rho,
+    // so J_i = (e1.p, e2.p, -1) = A (p, 1) and sum w J J^T = A M A^T.
+    Eigen::Matrix4d M;
+    M.topLeftCorner<3, 3>() = wpp;
+    M.topRightCorner<3, 1>() = wp;
+    M.bottomLeftCorner<1, 3>() = wp.transpose();
+    M(3, 3) = a.w;
+    Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
+    A.block<1, 3>(0, 0) = ex.transpose();
+    A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
+    A(2, 3) = -1;
+    seg_info_[size_t(s)] = A * M * A.transpose();
+    seg_meat_[size_t(s)].setZero();
+    seg_cluster_w_[size_t(s)] = 0;
+    seg_clusters_[size_t(s)] = 0;
+  }
+}
+
+bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
+  // Cell-level merging misses surfaces whose halves only touch through
+  // boundary cells, or whose region planes were tilted by real sensors'
+  // low-frequency distortion. Here whole segments that are neighbours, are
+  // parallel within merge_angle_deg and whose centroids lie on each other's
+  // plane (within offset_model_fraction sigma + offset_floor_m) become one.
+  const int S = int(out->segments.size());
+  if (S < 2) return false;
+  // Neighbourhood from the cells' candidate lists (segments present within
+  // one cell of each other), which costs no pixel pass: counts of cells where
+  // both are candidates.
+  seg_adjacent_.assign(size_t(S) * size_t(S), 0);
+  for (size_t c = 0; c + 0 < cell_planar_.size(); ++c) {
+    const int* cand = &cell_candidates_[10 * c];
+    for (int i = 1; i <= cand[0]; ++i) {
+      const int a = seg_remap_[size_t(cand[i])];
+      if (a < 0) continue;
+      for (int j = i + 1; j <= cand[0]; ++j) {
+        const int b = seg_remap_[size_t(cand[j])];
+        if (b >= 0 && b != a) ++seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))];
+      }
+    }
+  }
+  seg_merge_parent_.resize(size_t(S));
+  for (int i = 0; i < S; ++i) seg_merge_parent_[size_t(i)] = i;
+  auto root = [&](int i) {
+    while (seg_merge_parent_[size_t(i)] != i) i = seg_merge_parent_[size_t(i)];
+    return i;
+  };
+  // Mean colour of each segment over its clean cells (see modelFraction()).
+  seg_colour_.assign(size_t(S) * 4, 0.0);
+  if (have_colour_)
+    for (size_t c = 0; c < cell_inliers_.size(); ++c) {
+      if (cell_candidates_[10 * c] != 1) continue;
+      const int s = seg_remap_[size_t(cell_candidates_[10 * c + 1])];
+      if (s < 0) continue;
+      const cv::Vec3b& col = cell_colour_.at<cv::Vec3b>(int(c) / cells_x_, int(c) % cells_x_);
+      for (int i = 0; i < 3; ++i) seg_colour_[4 * size_t(s) + i] += col[i];
+      seg_colour_[4 * size_t(s) + 3] += 1;
+    }
+  auto fraction = [&](int a, int b) {
+    const double* ca = &seg_colour_[4 * size_t(a)];
+    const double* cb = &seg_colour_[4 * size_t(b)];
+    if (ca[3] < 1 || cb[3] < 1) return opt_.offset_model_fraction;
+    double d = 0;
+    for (int i = 0; i < 3; ++i) d = std::max(d, std::abs(ca[i] / ca[3] - cb[i] / cb[3]));
+    return d > opt_.colour_step ? opt_.offset_model_fraction_colour_edge : opt_.offset_model_fraction;
+  };
+  const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
+  bool any = false;
+  for (int a = 0; a < S; ++a)
+    for (int b = a + 1; b < S; ++b) {
+      if (seg_adjacent_[size_t(a) * S + b] < opt_.merge_min_shared_cells) continue;
+      const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
+      if (pa.n_camera.dot(pb.n_camera) < cos_merge) continue;
+      // Both planes are fitted from thousands of pixels, so only the
+      // systematic part of the offset test remains (cf. offsetTolerance()).
+      const double f = fraction(a, b);
+      const double ta = f * sigmaAlong(pb.centroid_camera_m, pa.n_camera) + opt_.offset_floor_m;
+      const double tb = f * sigmaAlong(pa.centroid_camera_m, pb.n_camera) + opt_.offset_floor_m;
+      if (std::abs(pa.n_camera.dot(pb.centroid_camera_m) - pa.rho_m) > ta ||
+          std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m) > tb)
+        continue;
+      const int ra = root(a), rb = root(b);
+      if (ra == rb) continue;
+      seg_merge_parent_[size_t(std::max(ra, rb))] = std::min(ra, rb);
+      any = true;
+    }
+  if (!any) return false;
+  // Compact: roots keep their order; members' accumulators join their root's.
+  seg_merge_index_.assign(size_t(S), -1);
+  int n = 0;
+  for (int i = 0; i < S; ++i)
+    if (root(i) == i) seg_merge_index_[size_t(i)] = n++;
+  for (int i = 0; i < S; ++i) seg_merge_index_[size_t(i)] = seg_merge_index_[size_t(root(i))];
+  for (int i = 0; i < S; ++i) {
+    const int t = seg_merge_index_[size_t(i)];
+    if (root(i) == i) {
+      seg_weighted_[size_t(t)] = seg_weighted_[size_t(i)];
+      seg_origin_[size_t(t)] = seg_origin_[size_t(i)];
+      continue;
+    }
+    Weighted& d = seg_weighted_[size_t(t)];
+    const Weighted& o = seg_weighted_[size_t(i)];
+    d.w += o.w, d.z3 += o.z3, d.count += o.count;
+    for (int k = 0; k < 3; ++k) d.wp[k] += o.wp[k], d.s[k] += o.s[k];
+    for (int k = 0; k < 6; ++k) d.wpp[k] += o.wpp[k];
+    d.u0 = std::min(d.u0, o.u0), d.v0 = std::min(d.v0, o.v0), d.u1 = std::max(d.u1, o.u1), d.v1 = std::max(d.v1, o.v1);
+  }
+  for (int& r : seg_remap_)
+    if (r >= 0) r = seg_merge_index_[size_t(r)];
+  out->segments.resize(size_t(n));
+  for (int s = 0; s < n; ++s) fitSegment(s, &out->segments[size_t(s)]);
+  return true;
+}
+
+void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
+  // The information above assumes independent pixels. Sensor error is not
+  // (disparity quantisation, low-frequency distortion) and a segment may hold
+  // a sliver of a neighbouring surface, so the covariance is the larger of
+  // the model's and a cluster-robust ("sandwich") estimate with the cells as
+  // clusters: B^-1 (sum_c g_c g_c^T) B^-1, g_c = sum_{i in c} w_i J_i r_i
+  // ~ w_c n_c J(mean_c) r(mean_c). It sees correlated error and model misfit
+  // in the spread of the cells' mean residuals. Only cells whose pixels all
+  // chose one segment take part (their sums are at hand); their score is
+  // scaled up to the segment's whole weight.
+  const int kept = int(out->segments.size());
+  for (size_t c = 0; c < cell_inliers_.size(); ++c) {
+    if (cell_candidates_[10 * c] != 1) continue;
+    const int s = seg_remap_[size_t(cell_candidates_[10 * c + 1])];
+    const Sums& in = cell_inliers_[c];
+    if (s < 0 || in.n < 16) continue;
+    const PlaneSegment& seg = out->segments[size_t(s)];
+    const Eigen::Vector3d p(in.s[0] / in.n, in.s[1] / in.n, in.s[2] / in.n);
+    const double var = noise_.varianceAlong(p, seg.n_camera);
+    const double w = in.n / var;
+    const double r = seg.n_camera.dot(p) - seg.rho_m;
+    const Eigen::Vector3d J(seg.R_camera_segment.col(0).dot(p), seg.R_camera_segment.col(1).dot(p), -1);
+    const Eigen::Vector3d g = (w * r) * J;
+    seg_meat_[size_t(s)] += g * g.transpose();
+    seg_cluster_w_[size_t(s)] += w;
+    ++seg_clusters_[size_t(s)];
+  }
+  for (int s = 0; s < kept; ++s) {
+    PlaneSegment& seg = out->segments[size_t(s)];
+    const Eigen::Matrix3d info_inv = seg_info_[size_t(s)].inverse();
+    Eigen::Matrix3d cov = info_inv * opt_.covariance_inflation;
+    const int G = seg_clusters_[size_t(s)];
+    if (opt_.cluster_covariance && G >= opt_.min_covariance_clusters) {
+      const double scale = seg_weighted_[size_t(s)].w / seg_cluster_w_[size_t(s)] * G / (G - 1.0);
+      Eigen::Matrix3d sandwich = info_inv * seg_meat_[size_t(s)] * info_inv * scale;
+      if (sandwich.allFinite()) cov += sandwich;
+    }
+    if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity();
+    seg.cov_s1_s2_rho = 0.5 * (cov + cov.transpose());
+  }
+}
+
+}  // namespace facet::features

@@ -1,0 +1,276 @@
+// 3-D line segments against the synthetic generator's exact ground truth
+// (full Kinect noise, 640 x 480): accuracy and covariance calibration of the
+// intersection, occluding and colour lines. The hand-built cases and the
+// degenerate inputs are in lines_test.cpp.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "core/features/lines.h"
+#include "core/features/planes.h"
+#include "core/point_cloud.h"
+#include "core/synth/dataset.h"
+#include "core/synth/sensor.h"
+#include "synth_world.h"
+#include "test_stats.h"
+
+using namespace facet;
+using namespace facet::features;
+using namespace facet::test;
+
+namespace {
+
+// The ground-truth surfaces seen in the 5 x 5 window around pixel x: an
+// occluding edge lies on one of them (at a box's silhouette edge on the side
+// face, 1-2 px wide, rather than the front face), so its error is the
+// distance to the nearest of their planes. Near side or not is checked
+// separately (SyntheticFramesAgainstGroundTruth, near_side).
+std::vector<int> surfacesAround(const synth::SensorFrame& f, const Eigen::Vector2f& x) {
+  std::vector<int> out;
+  const int u0 = int(std::lround(x.x())), v0 = int(std::lround(x.y()));
+  for (int v = v0 - 2; v <= v0 + 2; ++v)
+    for (int u = u0 - 2; u <= u0 + 2; ++u) {
+      if (u < 0 || v < 0 || u >= f.labels.cols || v >= f.labels.rows) continue;
+      const int g = f.labels.at<int32_t>(v, u);
+      if (g >= 0 && f.depth_true_m.at<float>(v, u) > 0 && std::find(out.begin(), out.end(), g) == out.end())
+        out.push_back(g);
+    }
+  return out;
+}
+// The nearest true depth in the 3 x 3 window (0 when there is none).
+float nearestDepthAround(const synth::SensorFrame& f, const Eigen::Vector2f& x) {
+  float best = 0;
+  const int u0 = int(std::lround(x.x())), v0 = int(std::lround(x.y()));
+  for (int v = v0 - 1; v <= v0 + 1; ++v)
+    for (int u = u0 - 1; u <= u0 + 1; ++u) {
+      if (u < 0 || v < 0 || u >= f.labels.cols || v >= f.labels.rows) continue;
+      const float z = f.depth_true_m.at<float>(v, u);
+      if (z > 0 && (best == 0 || z < best)) best = z;
+    }
+  return best;
+}
+
+Eigen::Matrix<double, 3, 2> basisOrthogonalTo(const Eigen::Vector3d& d) {
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = d.unitOrthogonal();
+  B.col(1) = d.cross(B.col(0)).normalized();
+  return B;
+}
+
+}  // namespace
+
+TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
+  const test::SynthWorld& w = test::synthWorld();
+  synth::SensorModel s;  // 640 x 480, full noise
+  const BackProjector bp(calibrationFor(s.K, s.depth_units_per_m));
+  PlaneSegmenter seg(s.K);
+  LineExtractorOptions with_colour;
+  with_colour.colour_edges = true;
+  LineExtractor lx(s.K), lxc(s.K, with_colour);
+  OrganizedCloud cloud;
+  PlaneSegmentation planes;
+  LineSet out, out_c;
+  cv::Mat gray;
+
+  std::map<LineType, int> count;
+  int frames = 0, snapped = 0, unmapped = 0, parallel = 0, occ_checked = 0, occ_near = 0;
+  std::vector<double> int_dir_deg, int_pos_mm, int_dir_nees, int_end_nees;
+  std::vector<double> occ_mm, occ_snapped_mm, occ_free_mm, occ_tilt_deg, occ_nees_snapped, occ_nees_free,
+      col_mm;
+  // Every place of the building, looking along its own yaw and 0.6 rad to
+  // either side: 39 views of offices, kitchens, living rooms, corridors.
+  const int places = int(w.plan.places.size());
+  for (int view = 0; view < 3 * (places - 1); ++view) {
+    const synth::Place& pl = w.plan.places[size_t(1 + view / 3)];
+    const float yaw = pl.yaw_rad + 0.6f * float(view % 3 == 1) - 0.6f * float(view % 3 == 2);
+    const synth::SensorFrame f = synth::renderSensorFrame(
+        w.scene, w.bvh, synth::cameraPose(pl.position_m, yaw, pl.pitch_rad), s, uint64_t(100 + view), 2);
+    bp.run(f.depth_raw, &cloud);
+    seg.run(cloud, &planes);
+    cv::cvtColor(f.color_bgr, gray, cv::COLOR_BGR2GRAY);
+    lx.run(cloud, planes, gray, &out);
+    lxc.run(cloud, planes, gray, &out_c);
+    ++frames;
+    std::map<int, synth::VisiblePlane> gt;
+    for (const synth::VisiblePlane& p : f.planes) gt[p.surface] = p;
+    // Coplanar GT surfaces (a wall split round a door) are one plane: each
+    // surface maps to the first of its plane's surfaces.
+    std::map<int, int> group;
+    for (const synth::VisiblePlane& p : f.planes) {
+      group[p.surface] = p.surface;
+      for (const synth::VisiblePlane& q : f.planes) {
+        if (q.surface >= p.surface) break;
+        if (p.normal_camera.dot(q.normal_camera) > std::cos(0.5 * M_PI / 180) &&
+            std::abs(p.offset_m - q.offset_m) < 0.005) {
+          group[p.surface] = group[q.surface];
+          break;
+        }
+      }
+    }
+    // Segment -> GT plane by majority of its pixels (at least half).
+    const int S = int(planes.segments.size());
+    std::vector<std::map<int, int>> votes(static_cast<size_t>(S));
+    for (int v = 0; v < s.K.height; ++v)
+      for (int u = 0; u < s.K.width; ++u) {
+        const int l = planes.labels.at<int32_t>(v, u), g = f.labels.at<int32_t>(v, u);
+        if (l >= 0 && g >= 0 && group.count(g)) ++votes[size_t(l)][group[g]];
+      }
+    std::vector<int> seg_gt(size_t(S), -1);
+    for (int l = 0; l < S; ++l)
+      for (auto [g, c] : votes[size_t(l)])
+        if (c >= 0.5 * planes.segments[size_t(l)].pixel_count) seg_gt[size_t(l)] = g;
+
+    for (const LineSegment3D& l : out.lines) {
+      ++count[l.type];
+      ASSERT_TRUE(l.p0_camera_m.allFinite() && l.p1_camera_m.allFinite());
+      ASSERT_NEAR(l.direction_camera.norm(), 1.0, 1e-9);
+      ASSERT_NEAR((l.p1_camera_m - l.p0_camera_m).norm(), l.length_m, 1e-9);
+      ASSERT_TRUE(l.cov_p0_m2.determinant() > 0 && l.cov_p1_m2.determinant() > 0 &&
+                  l.cov_direction_rad2.determinant() > 0);
+      if (l.type == LineType::kIntersection) {
+        const int ga = seg_gt[size_t(l.segment_a)], gb = seg_gt[size_t(l.segment_b)];
+        if (ga < 0 || gb < 0) {  // a segment spanning several GT planes
+          ++unmapped;
+          continue;
+        }
+        const Eigen::Vector3d na = gt[ga].normal_camera.cast<double>(),
+                              nb = gt[gb].normal_camera.cast<double>();
+        Eigen::Vector3d d_gt = na.cross(nb);
+        if (d_gt.norm() < std::sin(5 * M_PI / 180)) {  // parallel GT planes: a false crease
+          ++parallel;
+          continue;
+        }
+        d_gt.normalize();
+        if (d_gt.dot(l.direction_camera) < 0) d_gt = -d_gt;
+        int_dir_deg.push_back(angleDeg(l.direction_camera, d_gt));
+        // Direction NEES in the documented tangent basis: d_gt ~ d + B delta.
+        const Eigen::Matrix<double, 3, 2> B = directionTangentBasis(l);
+        const Eigen::Vector2d delta = B.transpose() * d_gt / l.direction_camera.dot(d_gt);
+        int_dir_nees.push_back(delta.dot(l.cov_direction_rad2.inverse() * delta));
+        // Endpoints across the GT line (their position along it is not known).
+        Eigen::Matrix3d M;
+        M.row(0) = na.transpose(), M.row(1) = nb.transpose(), M.row(2) = d_gt.transpose();
+        const Eigen::Vector3d o = M.inverse() * Eigen::Vector3d(gt[ga].offset_m, gt[gb].offset_m, 0);
+        const Eigen::Matrix<double, 3, 2> P = basisOrthogonalTo(d_gt);
+        for (const auto& [p, C] :
+             {std::pair{l.p0_camera_m, l.cov_p0_m2}, std::pair{l.p1_camera_m, l.cov_p1_m2}}) {
+          const Eigen::Vector2d e = P.transpose() * (p - o);
+          int_pos_mm.push_back(1e3 * e.norm());
+          int_end_nees.push_back(e.dot((P.transpose() * C * P).inverse() * e));
+        }
+      } else if (l.type == LineType::kOccluding) {
+        snapped += l.segment_a >= 0;
+        // Near side: the midpoint at the nearest true depth around it (within
+        // 3 sigma_z plus 1 %), not at the far one.
+        const Eigen::Vector3d mid = 0.5 * (l.p0_camera_m + l.p1_camera_m);
+        const Eigen::Vector2f mid_px = 0.5f * (l.p0_px + l.p1_px);
+        const float z_near = nearestDepthAround(f, mid_px);
+        if (z_near > 0) {
+          ++occ_checked;
+          occ_near += std::abs(mid.z() - z_near) < 3 * lx.noise().sigmaZ(z_near) + 0.01 * z_near;
+        }
+        double tilt = 90;
+        for (int g : surfacesAround(f, mid_px))
+          tilt = std::min(
+              tilt,
+              std::asin(std::min(1.0, std::abs(gt[g].normal_camera.cast<double>().dot(l.direction_camera)))) *
+                  kRadToDeg);
+        if (tilt < 90) occ_tilt_deg.push_back(tilt);
+        for (const auto& [p, x, C] : {std::tuple{l.p0_camera_m, l.p0_px, l.cov_p0_m2},
+                                      std::tuple{l.p1_camera_m, l.p1_px, l.cov_p1_m2}}) {
+          int g = -1;
+          double e = 0;
+          for (int h : surfacesAround(f, x)) {
+            const double eh = gt[h].normal_camera.cast<double>().dot(p) - gt[h].offset_m;
+            if (g < 0 || std::abs(eh) < std::abs(e)) g = h, e = eh;
+          }
+          if (g < 0) continue;
+          const Eigen::Vector3d n = gt[g].normal_camera.cast<double>();
+          occ_mm.push_back(1e3 * std::abs(e));
+          (l.segment_a >= 0 ? occ_snapped_mm : occ_free_mm).push_back(1e3 * std::abs(e));
+          (l.segment_a >= 0 ? occ_nees_snapped : occ_nees_free).push_back(e * e / n.dot(C * n));
+        }
+      }
+    }
+    for (const LineSegment3D& l : out_c.lines) {
+      if (l.type != LineType::kColour) continue;
+      ++count[l.type];
+      const int g = seg_gt[size_t(l.segment_a)];
+      if (g < 0) continue;
+      for (const Eigen::Vector3d& p : {l.p0_camera_m, l.p1_camera_m})
+        col_mm.push_back(1e3 * std::abs(gt[g].normal_camera.cast<double>().dot(p) - gt[g].offset_m));
+    }
+  }
+  const int n_int = int(int_dir_deg.size()) + unmapped + parallel;
+  std::printf(
+      "lines per frame over %d frames: occluding %.1f (%.0f %% snapped onto a plane), intersection %.1f, "
+      "colour (when on) %.1f\n",
+      frames, double(count[LineType::kOccluding]) / frames,
+      100.0 * snapped / std::max(count[LineType::kOccluding], 1),
+      double(count[LineType::kIntersection]) / frames, double(count[LineType::kColour]) / frames);
+  std::printf(
+      "intersections: direction error median %.2f deg p90 %.2f deg; endpoint to GT line median %.1f mm "
+      "p90 %.1f mm; of %d: %zu on two GT planes, %d on a segment spanning several, %d between parallel "
+      "GT planes\n",
+      median(int_dir_deg), percentile(int_dir_deg, 0.9), median(int_pos_mm), percentile(int_pos_mm, 0.9),
+      n_int, int_dir_deg.size(), unmapped, parallel);
+  std::printf(
+      "  NEES (2 DoF: mean 2, median 1.39, 1 %% beyond 9.21): direction mean %.1f median %.2f, %.1f %% "
+      "beyond; endpoint across the line mean %.1f median %.2f, %.1f %% beyond\n",
+      mean(int_dir_nees), median(int_dir_nees), 100 * beyond99(int_dir_nees, 2), mean(int_end_nees),
+      median(int_end_nees), 100 * beyond99(int_end_nees, 2));
+  std::printf(
+      "occluding: endpoint to the true surface median %.1f mm p90 %.1f mm (snapped %.1f / %.1f, "
+      "unsnapped %.1f / %.1f); direction out of that plane median %.2f deg p90 %.2f deg; on the near "
+      "side %.1f %% of %d\n",
+      median(occ_mm), percentile(occ_mm, 0.9), median(occ_snapped_mm), percentile(occ_snapped_mm, 0.9),
+      median(occ_free_mm), percentile(occ_free_mm, 0.9), median(occ_tilt_deg), percentile(occ_tilt_deg, 0.9),
+      100.0 * occ_near / std::max(occ_checked, 1), occ_checked);
+  std::printf(
+      "  NEES along the GT normal (1 DoF: mean 1, median 0.45, 1 %% beyond 6.63): snapped mean %.1f median "
+      "%.2f, %.1f %% beyond; unsnapped mean %.1f median %.2f, %.1f %% beyond\n",
+      mean(occ_nees_snapped), median(occ_nees_snapped), 100 * beyond99(occ_nees_snapped, 1),
+      mean(occ_nees_free), median(occ_nees_free), 100 * beyond99(occ_nees_free, 1));
+  std::printf("colour: endpoint to the GT plane median %.1f mm p90 %.1f mm over %zu endpoints\n",
+              median(col_mm), percentile(col_mm, 0.9), col_mm.size());
+
+  // What is achieved (see the printout), with margins, so a regression fails.
+  ASSERT_EQ(frames, 39);
+  EXPECT_GE(count[LineType::kOccluding], 12 * frames);    // measured 18.1 per frame
+  EXPECT_GE(count[LineType::kIntersection], 8 * frames);  // 12.1
+  EXPECT_GE(count[LineType::kColour], 15 * frames);       // 26.6
+  EXPECT_GE(snapped, count[LineType::kOccluding] / 6);    // 25 %
+  ASSERT_GT(int_dir_deg.size(), 200u);                    // 355
+  EXPECT_LE(median(int_dir_deg), 0.3);                    // 0.14 deg
+  EXPECT_LE(percentile(int_dir_deg, 0.9), 3.0);           // 1.70 deg
+  EXPECT_LE(median(int_pos_mm), 4.0);                     // 2.2 mm
+  EXPECT_LE(percentile(int_pos_mm, 0.9), 30.0);           // 15.7 mm
+  EXPECT_LE(parallel, n_int / 8);                         // 34 of 470
+  EXPECT_LE(median(occ_mm), 2.0);                         // 1.0 mm
+  EXPECT_LE(percentile(occ_mm, 0.9), 10.0);               // 5.3 mm
+  EXPECT_LE(median(occ_snapped_mm), 1.0);                 // 0.4 mm
+  EXPECT_LE(median(occ_tilt_deg), 0.6);                   // 0.27 deg
+  EXPECT_LE(percentile(occ_tilt_deg, 0.9), 4.0);          // 1.81 deg
+  EXPECT_GE(occ_near, occ_checked * 97 / 100);            // 99.6 %
+  EXPECT_LE(median(col_mm), 1.0);                         // 0.1 mm (the plane's own error)
+  // Covariances: medians within a factor 2.5 of the ideal; the tails are
+  // heavy (segments spanning two surfaces bias planes beyond their
+  // covariance), so the share beyond the 99 % bound is only bounded.
+  EXPECT_GT(median(int_dir_nees), 1.39 / 2.5);  // 0.87
+  EXPECT_LT(median(int_dir_nees), 1.39 * 2.5);
+  EXPECT_GT(median(int_end_nees), 1.39 / 2.5);  // 1.83
+  EXPECT_LT(median(int_end_nees), 1.39 * 2.5);
+  EXPECT_GT(median(occ_nees_free), 0.45 / 2.5);  // 0.35
+  EXPECT_LT(median(occ_nees_free), 0.45 * 2.5);
+  EXPECT_LT(beyond99(occ_nees_free, 1), 0.06);      // 2.9 %
+  EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.27
+  EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
+  EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 4.5 %
+  EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 19.7 %
+}

@@ -3,8 +3,6 @@
 // (colour with the lines | segments with outlines and lines).
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -12,8 +10,8 @@
 #include "core/error.h"
 #include "core/features/extractor.h"
 #include "core/features/overlay.h"
-#include "maps/features_json.h"
 #include "core/point_cloud.h"
+#include "maps/features_json.h"
 
 namespace fs = std::filesystem;
 

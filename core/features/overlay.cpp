@@ -1,6 +1,7 @@
 #include "core/features/overlay.h"
 
 #include <cmath>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 
 namespace facet::features {
@@ -41,11 +42,14 @@ cv::Mat drawFeatureOverlay(const cv::Mat& color_bgr, const FrameFeatures& f, con
   cv::Mat left = color_bgr.empty() || color_bgr.size() != size ? cv::Mat(size, CV_8UC3, cv::Scalar::all(0))
                                                                : color_bgr.clone();
   cv::Mat right(size, CV_8UC3, cv::Scalar::all(0));
+  // One colour per segment, looked up per pixel (segmentColor converts HSV).
+  std::vector<cv::Vec3b> palette(f.planes.segments.size());
+  for (size_t k = 0; k < palette.size(); ++k) palette[k] = segmentColor(int(k));
   for (int v = 0; v < labels.rows; ++v) {
     const int32_t* lab = labels.ptr<int32_t>(v);
     cv::Vec3b* out = right.ptr<cv::Vec3b>(v);
     for (int u = 0; u < labels.cols; ++u)
-      if (lab[u] >= 0) out[u] = segmentColor(lab[u] % 4096);
+      if (lab[u] >= 0 && size_t(lab[u]) < palette.size()) out[u] = palette[size_t(lab[u])];
   }
   // Boundary polygons: corners on pixel edges (x.5 in image coordinates),
   // drawn with 4 fractional bits so they are not rounded half a pixel off.

@@ -104,7 +104,7 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
   // one cell of each other), which costs no pixel pass: counts of cells where
   // both are candidates.
   seg_adjacent_.assign(size_t(S) * size_t(S), 0);
-  for (size_t c = 0; c + 0 < cell_planar_.size(); ++c) {
+  for (size_t c = 0; c < cell_planar_.size(); ++c) {
     const int* cand = &cell_candidates_[10 * c];
     for (int i = 1; i <= cand[0]; ++i) {
       const int a = seg_remap_[size_t(cand[i])];

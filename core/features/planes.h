@@ -2,18 +2,20 @@
 //
 // Method: cell-based region growing in the manner of CAPE (Proenca & Gao 2018):
 //  1. The image is tiled into square cells (16 x 16 px by default). Each cell's
-//     running sums (count, sum p, sum p p^T) give a PCA plane; a cell is planar
+//     running sums (count, sum p, sum p p^T) give a PCA plane, with the depth
+//     noise's expected scatter subtracted (ray_noise_correction); a cell is planar
 //     when it is mostly valid and its RMS residual along the normal is within
 //     `cell_residual_sigmas` of the Kinect noise at its depth (not a fixed mm
 //     threshold, so far walls are not rejected and near clutter is).
 //  2. Regions grow from the most planar unassigned cell over 4-neighbouring
 //     planar cells whose *points* fit the region's running plane: RMS
 //     point-to-plane distance (from the cell's sums, no pixel loop) within
-//     `grow_distance_sigmas` sigma_n, normal within `grow_max_angle_deg`.
-//     The cell's own normal is not trusted at range: the 1/8 px disparity
-//     steps tilt a 16 px fit by many degrees at 3-4 m. Regions whose points
-//     fit each other's planes are then merged, also across a gap of
-//     `merge_gap_cells` (shelf boards in front of a back panel).
+//     `grow_distance_sigmas` sigma_n, normal within `grow_max_angle_deg`,
+//     and whose mean lies on that plane within its own standard error, the
+//     plane's prediction error there and a systematic share of sigma_n
+//     (offsetTolerance()). Regions passing the same tests are then merged,
+//     also across a gap of `merge_gap_cells` (shelf boards in front of a back
+//     panel).
 //  3. Pixel refinement: every valid pixel joins the region, among those of its
 //     own and the 8 neighbouring cells, with the smallest point-to-plane
 //     distance if that is within `pixel_distance_sigmas` sigma (per-point sigma
@@ -22,9 +24,12 @@
 //     1 / sigma_i^2 along the region plane's normal, accumulated in the same
 //     pass; for interior cells, whose whole neighbourhood is one segment, from
 //     the cell's sums with the weight at the cell centroid, which is what
-//     makes the pass cheap), and its (s1, s2, rho) covariance is the inverse
-//     of the information matrix sum_i J_i^T J_i / sigma_i^2.
-// Segments with fewer than `min_pixels` pixels are dropped.
+//     makes the pass cheap). Segments with fewer than `min_pixels` pixels are
+//     dropped; neighbouring segments on one plane are merged
+//     (merge_coplanar_segments). The (s1, s2, rho) covariance is the inverse
+//     of the information sum_i J_i^T J_i / sigma_i^2 times
+//     covariance_inflation, plus a cluster-robust term over the cells
+//     (plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
 // synthetic 640 x 480 frames with full noise, recall 80 % (86 % within 3 m)

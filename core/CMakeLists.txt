@@ -40,6 +40,7 @@ add_library(facet_features
   features/depth_noise.cpp
   features/planes.cpp
   features/plane_fit.cpp
+  features/plane_fine.cpp
   features/lines.cpp
   features/lines_planes.cpp
   features/outline.cpp

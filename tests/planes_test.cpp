@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,7 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   int gt_near = 0, detected_near = 0;
   const int places = std::min<int>(16, int(w.plan.places.size()) - 1);
   for (int place = 1; place <= places; ++place) {
+    if (std::getenv("FACET_PLANES_PLACE") && place != std::atoi(std::getenv("FACET_PLANES_PLACE"))) continue;
     const SensorFrame f = renderSensorFrame(w.scene, w.bvh, w.pose(place), s, uint64_t(100 + place), 2);
     bp.run(f.depth_raw, &cloud);
     seg.run(cloud, std::getenv("FACET_PLANES_NO_COLOUR") ? cv::Mat() : f.color_bgr, &out);
@@ -91,7 +93,19 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
       cv::Mat both;
       cv::hconcat(vis, gt, both);
       cv::imwrite("/tmp/planes_place" + std::to_string(place) + ".png", both);
+      if (const char* r = std::getenv("FACET_PLANES_CROP")) {  // "u v w h": both halves, 3x
+        int cu, cv_, cw, ch;
+        if (std::sscanf(r, "%d %d %d %d", &cu, &cv_, &cw, &ch) == 4) {
+          cv::Mat a = vis(cv::Rect(cu, cv_, cw, ch)), b = gt(cv::Rect(cu, cv_, cw, ch)), ab, big;
+          cv::vconcat(a, b, ab);
+          cv::resize(ab, big, cv::Size(), 3, 3, cv::INTER_NEAREST);
+          cv::imwrite("/tmp/planes_crop.png", big);
+        }
+      }
       cv::imwrite("/tmp/planes_place" + std::to_string(place) + "_colour.png", f.color_bgr);
+      cv::Mat depth8;
+      f.depth_raw.convertTo(depth8, CV_8U, 255.0 / (5.0 * s.depth_units_per_m));
+      cv::imwrite("/tmp/planes_place" + std::to_string(place) + "_depth.png", depth8);
     }
     if (std::getenv("FACET_PLANES_DEBUG"))
       std::printf("place %d: %d cells, %d planar, %d regions, %d after merging, %d segments\n", place,

@@ -18,6 +18,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   FeatureExtractorOptions o;
   o.planes.cell_size_px = p.getInt("planes.cell_size_px");
   o.planes.min_pixels = p.getInt("planes.min_pixels");
+  o.planes.fine_cell_size_px = p.getInt("planes.fine_cell_size_px");
   o.planes.grow_max_angle_deg = p.get("planes.grow_max_angle_deg");
   o.planes.merge_angle_deg = p.get("planes.merge_angle_deg");
   o.planes.pixel_distance_sigmas = p.get("planes.pixel_distance_sigmas");

@@ -104,13 +104,25 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
   // one cell of each other), which costs no pixel pass: counts of cells where
   // both are candidates.
   seg_adjacent_.assign(size_t(S) * size_t(S), 0);
-  for (size_t c = 0; c < cell_planar_.size(); ++c) {
+  for (size_t c = 0; c < coarse_.planar.size(); ++c) {
     const int* cand = &cell_candidates_[10 * c];
     for (int i = 1; i <= cand[0]; ++i) {
       const int a = seg_remap_[size_t(cand[i])];
       if (a < 0) continue;
       for (int j = i + 1; j <= cand[0]; ++j) {
         const int b = seg_remap_[size_t(cand[j])];
+        if (b >= 0 && b != a) ++seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))];
+      }
+    }
+    // Fine-pass segments around this cell (plane_fine.cpp), against the
+    // cell's candidates and each other.
+    const int* fine = &coarse_fine_segments_[4 * c];
+    for (int i = 1; i <= fine[0]; ++i) {
+      const int a = seg_remap_[size_t(fine[i])];
+      if (a < 0) continue;
+      for (int j = 1; j <= cand[0] + fine[0]; ++j) {
+        if (j > cand[0] && j - cand[0] <= i) continue;  // fine pairs once
+        const int b = seg_remap_[size_t(j <= cand[0] ? cand[j] : fine[j - cand[0]])];
         if (b >= 0 && b != a) ++seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))];
       }
     }
@@ -128,7 +140,7 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
       if (cell_candidates_[10 * c] != 1) continue;
       const int s = seg_remap_[size_t(cell_candidates_[10 * c + 1])];
       if (s < 0) continue;
-      const cv::Vec3b& col = cell_colour_.at<cv::Vec3b>(int(c) / cells_x_, int(c) % cells_x_);
+      const cv::Vec3b& col = cell_colour_.at<cv::Vec3b>(int(c) / coarse_.nx, int(c) % coarse_.nx);
       for (int i = 0; i < 3; ++i) seg_colour_[4 * size_t(s) + i] += col[i];
       seg_colour_[4 * size_t(s) + 3] += 1;
     }
@@ -146,12 +158,27 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
     for (int b = a + 1; b < S; ++b) {
       if (seg_adjacent_[size_t(a) * S + b] < opt_.merge_min_shared_cells) continue;
       const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
-      if (pa.n_camera.dot(pb.n_camera) < cos_merge) continue;
-      // Both planes are fitted from thousands of pixels, so only the
+      // Large planes are fitted from thousands of pixels, so mostly the
       // systematic part of the offset test remains (cf. offsetTolerance()).
+      // Small ones (pieces of a table apron from the fine pass) are poorly
+      // determined across their short side: their own uncertainty widens
+      // both tests -- the angle by 3 sigma of the two normals, the offset by
+      // 3 sigma of each plane's prediction at the other's centroid.
+      const Eigen::Matrix3d Ca = seg_info_[size_t(a)].inverse() * opt_.covariance_inflation;
+      const Eigen::Matrix3d Cb = seg_info_[size_t(b)].inverse() * opt_.covariance_inflation;
+      const double var_n = Ca.topLeftCorner<2, 2>().trace() + Cb.topLeftCorner<2, 2>().trace();
+      const double cos_ab = pa.n_camera.dot(pb.n_camera);
+      if (cos_ab < cos_merge && !(var_n < 0.1 && std::acos(std::min(cos_ab, 1.0)) < 3 * std::sqrt(var_n)))
+        continue;
+      auto predicted = [](const PlaneSegment& s, const Eigen::Matrix3d& C, const Eigen::Vector3d& p) {
+        const Eigen::Vector3d J(s.R_camera_segment.col(0).dot(p), s.R_camera_segment.col(1).dot(p), -1);
+        return std::sqrt(std::max(J.dot(C * J), 0.0));
+      };
       const double f = fraction(a, b);
-      const double ta = f * sigmaAlong(pb.centroid_camera_m, pa.n_camera) + opt_.offset_floor_m;
-      const double tb = f * sigmaAlong(pa.centroid_camera_m, pb.n_camera) + opt_.offset_floor_m;
+      const double ta = f * sigmaAlong(pb.centroid_camera_m, pa.n_camera) + opt_.offset_floor_m +
+                        3 * predicted(pa, Ca, pb.centroid_camera_m);
+      const double tb = f * sigmaAlong(pa.centroid_camera_m, pb.n_camera) + opt_.offset_floor_m +
+                        3 * predicted(pb, Cb, pa.centroid_camera_m);
       if (std::abs(pa.n_camera.dot(pb.centroid_camera_m) - pa.rho_m) > ta ||
           std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m) > tb)
         continue;

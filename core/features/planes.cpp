@@ -31,6 +31,11 @@ void PlaneSegmenterOptions::Check() const {
   need(merge_angle_deg > 0 && merge_angle_deg < 90, "merge_angle_deg must be in (0, 90)");
   need(pixel_distance_sigmas > 0 && pixel_distance_floor_m >= 0, "pixel distance bounds must be positive");
   need(min_pixels >= 3, "min_pixels must be >= 3");
+  need(fine_cell_size_px == 0 || (fine_cell_size_px >= 2 && fine_cell_size_px <= 64),
+       "fine_cell_size_px must be 0 (off) or in [2, 64]");
+  need(fine_cell_size_px == 0 || cell_size_px % fine_cell_size_px == 0,
+       "fine_cell_size_px must divide cell_size_px");
+  need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
   need(covariance_inflation > 0, "covariance_inflation must be > 0");
   need(min_covariance_clusters >= 2, "min_covariance_clusters must be >= 2");
   noise.Check();
@@ -45,12 +50,12 @@ PlaneSegmenter::PlaneSegmenter(const PinholeIntrinsics& K, const PlaneSegmenterO
 
 void PlaneSegmenter::resize(int width, int height) {
   width_ = std::max(width, 0), height_ = std::max(height, 0);
-  cells_x_ = width_ / opt_.cell_size_px, cells_y_ = height_ / opt_.cell_size_px;
-  const size_t cells = size_t(cells_x_) * size_t(cells_y_);
-  cell_sums_.assign(cells, Sums{});
-  cell_fit_.assign(cells, Fit{});
-  cell_planar_.assign(cells, 0);
-  cell_region_.assign(cells, -1);
+  coarse_.resize(width_, height_, opt_.cell_size_px);
+  fine_.resize(width_, height_, opt_.fine_cell_size_px);
+  fine_candidates_.assign(fine_.sums.size() * 10, 0);
+  coarse_fine_segments_.assign(coarse_.sums.size() * 4, 0);
+  // Regions and segments: at most one per cell of either grid.
+  const size_t cells = coarse_.sums.size() + fine_.sums.size();
   cell_order_.clear(), cell_order_.reserve(cells);
   queue_.clear(), queue_.reserve(cells);
   region_sums_.clear(), region_sums_.reserve(cells);
@@ -58,10 +63,11 @@ void PlaneSegmenter::resize(int width, int height) {
   region_parent_.clear(), region_parent_.reserve(cells);
   region_cells_.clear(), region_cells_.reserve(cells);
   region_segment_.clear(), region_segment_.reserve(cells);
-  cell_candidates_.assign(cells * 10, -1);
-  cell_interior_.assign(cells, 0);
-  cell_aux_.assign(cells, Sums{});
-  cell_inliers_.assign(cells, Sums{});
+  cell_candidates_.assign(coarse_.sums.size() * 10, -1);
+  cell_interior_.assign(coarse_.sums.size(), 0);
+  cell_aux_.assign(coarse_.sums.size(), Sums{});
+  cell_inliers_.assign(coarse_.sums.size(), Sums{});
+  cell_unclaimed_.assign(coarse_.sums.size(), 0);
   seg_origin_.reserve(cells), seg_weighted_.reserve(cells), seg_fit_.reserve(cells),
       seg_remap_.reserve(cells);
   pixel_planes_.reserve(cells);
@@ -152,7 +158,7 @@ int PlaneSegmenter::findRoot(int r) {
 
 Eigen::Vector4d PlaneSegmenter::cellColour(int cell) const {
   if (!have_colour_) return Eigen::Vector4d::Zero();
-  const cv::Vec3b& c = cell_colour_.at<cv::Vec3b>(cell / cells_x_, cell % cells_x_);
+  const cv::Vec3b& c = cell_colour_.at<cv::Vec3b>(cell / coarse_.nx, cell % coarse_.nx);
   return Eigen::Vector4d(c[0], c[1], c[2], 1);
 }
 
@@ -175,7 +181,7 @@ void PlaneSegmenter::computeCellColours(const cv::Mat& color_bgr) {
     return;
   // Block means of the cells (INTER_AREA over an exact multiple is the mean).
   const int C = opt_.cell_size_px;
-  cv::resize(color_bgr(cv::Rect(0, 0, cells_x_ * C, cells_y_ * C)), cell_colour_, cv::Size(cells_x_, cells_y_), 0, 0,
+  cv::resize(color_bgr(cv::Rect(0, 0, coarse_.nx * C, coarse_.ny * C)), cell_colour_, cv::Size(coarse_.nx, coarse_.ny), 0, 0,
              cv::INTER_AREA);
   have_colour_ = true;
 }
@@ -183,77 +189,76 @@ void PlaneSegmenter::computeCellColours(const cv::Mat& color_bgr) {
 void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
   const int C = opt_.cell_size_px;
   const double min_valid = opt_.min_cell_valid_fraction * C * C;
-  for (int cy = 0; cy < cells_y_; ++cy)
-    for (int cx = 0; cx < cells_x_; ++cx) {
-      const size_t c = size_t(cy) * cells_x_ + cx;
+  for (int cy = 0; cy < coarse_.ny; ++cy)
+    for (int cx = 0; cx < coarse_.nx; ++cx) {
+      const size_t c = size_t(cy) * coarse_.nx + cx;
       Sums s;
       for (int v = cy * C; v < (cy + 1) * C; ++v) {
         const float* p = cloud.at(cx * C, v);
         for (int i = 0; i < C; ++i, p += 3)
           if (p[2] == p[2]) s.add(p);  // NaN marks invalid
       }
-      cell_sums_[c] = s;
-      cell_region_[c] = -1;
-      cell_planar_[c] = 0;
+      coarse_.sums[c] = s;
+      coarse_.region[c] = -1;
+      coarse_.planar[c] = 0;
       if (s.n < min_valid) continue;
       const Fit f = fitPlane(s, false, ray_noise2_);
-      cell_fit_[c] = f;
+      coarse_.fit[c] = f;
       if (!f.ok) continue;
       // Planar when the spread along the normal is what the sensor noise at
       // this depth and incidence explains.
       const double sigma = sigmaAlong(f.centroid, f.n);
-      cell_planar_[c] = f.rms <= opt_.cell_residual_sigmas * sigma + opt_.cell_residual_floor_m;
+      coarse_.planar[c] = f.rms <= opt_.cell_residual_sigmas * sigma + opt_.cell_residual_floor_m;
     }
 }
 
-void PlaneSegmenter::growRegions() {
-  region_sums_.clear(), region_fit_.clear(), region_parent_.clear(), region_cells_.clear();
-  region_colour_.clear();
+void PlaneSegmenter::growRegions(CellGrid& g) {
   cell_order_.clear();
-  for (size_t c = 0; c < cell_planar_.size(); ++c)
-    if (cell_planar_[c]) cell_order_.push_back(int(c));
+  for (size_t c = 0; c < g.planar.size(); ++c)
+    if (g.planar[c]) cell_order_.push_back(int(c));
   // Most planar (relative to its noise) first, so seeds sit inside surfaces.
-  std::sort(cell_order_.begin(), cell_order_.end(), [this](int a, int b) {
-    return cell_fit_[size_t(a)].rms < cell_fit_[size_t(b)].rms ||
-           (cell_fit_[size_t(a)].rms == cell_fit_[size_t(b)].rms && a < b);
+  std::sort(cell_order_.begin(), cell_order_.end(), [&g](int a, int b) {
+    return g.fit[size_t(a)].rms < g.fit[size_t(b)].rms || (g.fit[size_t(a)].rms == g.fit[size_t(b)].rms && a < b);
   });
-  const double cos_max = std::cos(opt_.grow_max_angle_deg * kDegToRad);
+  // Colour belongs to the coarse grid only.
+  const bool colour = &g == &coarse_;
+  auto colourOf = [&](int c) { return colour ? cellColour(c) : Eigen::Vector4d::Zero().eval(); };
+  const double cos_max = std::cos((colour ? opt_.grow_max_angle_deg : 89.0) * kDegToRad);
   for (int seed : cell_order_) {
-    if (cell_region_[size_t(seed)] >= 0) continue;
+    if (g.region[size_t(seed)] >= 0) continue;
     const int r = int(region_sums_.size());
-    region_sums_.push_back(cell_sums_[size_t(seed)]);
-    region_colour_.push_back(cellColour(seed));
-    region_fit_.push_back(cell_fit_[size_t(seed)]);
+    region_sums_.push_back(g.sums[size_t(seed)]);
+    region_colour_.push_back(colourOf(seed));
+    region_fit_.push_back(g.fit[size_t(seed)]);
     region_parent_.push_back(r);
     region_cells_.push_back(1);
-    cell_region_[size_t(seed)] = r;
+    g.region[size_t(seed)] = r;
     queue_.clear();
     queue_.push_back(seed);
     for (size_t qi = 0; qi < queue_.size(); ++qi) {
       const int c = queue_[qi];
-      const int cx = c % cells_x_, cy = c / cells_x_;
+      const int cx = c % g.nx, cy = c / g.nx;
       const int nbs[4][2] = {{cx - 1, cy}, {cx + 1, cy}, {cx, cy - 1}, {cx, cy + 1}};
       for (const auto& nb : nbs) {
-        if (nb[0] < 0 || nb[1] < 0 || nb[0] >= cells_x_ || nb[1] >= cells_y_) continue;
-        const size_t k = size_t(nb[1]) * cells_x_ + nb[0];
-        if (!cell_planar_[k] || cell_region_[k] >= 0) continue;
-        const Fit& fc = cell_fit_[k];
+        if (nb[0] < 0 || nb[1] < 0 || nb[0] >= g.nx || nb[1] >= g.ny) continue;
+        const size_t k = size_t(nb[1]) * g.nx + nb[0];
+        if (!g.planar[k] || g.region[k] >= 0) continue;
+        const Fit& fc = g.fit[k];
         const Fit& fr = region_fit_[size_t(r)];
         if (fr.n.dot(fc.n) < cos_max) continue;
         const double sigma = sigmaAlong(fc.centroid, fr.n);
-        if (rmsToPlane(cell_sums_[k], fr.n, fr.rho) >
-            opt_.grow_distance_sigmas * sigma + opt_.cell_residual_floor_m)
+        if (rmsToPlane(g.sums[k], fr.n, fr.rho) > opt_.grow_distance_sigmas * sigma + opt_.cell_residual_floor_m)
           continue;
         // The RMS test alone lets a parallel step of ~2 sigma pass (a picture
         // 3 cm proud of a wall at 3.5 m); the cell's mean is much better
         // determined than one point, so it is tested against its own error.
         if (std::abs(fr.n.dot(fc.centroid) - fr.rho) >
-            offsetTolerance(fr, region_sums_[size_t(r)].n, fc.centroid, cell_sums_[k].n,
-                            modelFraction(cellColour(c), cellColour(int(k)), region_colour_[size_t(r)])))
+            offsetTolerance(fr, region_sums_[size_t(r)].n, fc.centroid, g.sums[k].n,
+                            modelFraction(colourOf(c), colourOf(int(k)), region_colour_[size_t(r)])))
           continue;
-        cell_region_[k] = r;
-        region_sums_[size_t(r)].add(cell_sums_[k]);
-        region_colour_[size_t(r)] += cellColour(int(k));
+        g.region[k] = r;
+        region_sums_[size_t(r)].add(g.sums[k]);
+        region_colour_[size_t(r)] += colourOf(int(k));
         ++region_cells_[size_t(r)];
         const Fit nf = fitPlane(region_sums_[size_t(r)], false, ray_noise2_);
         if (nf.ok) region_fit_[size_t(r)] = nf;
@@ -263,7 +268,7 @@ void PlaneSegmenter::growRegions() {
   }
 }
 
-void PlaneSegmenter::mergeRegions() {
+void PlaneSegmenter::mergeRegions(const CellGrid& grid, int gap_cells) {
   const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
   auto compatible = [&](int a, int b, double fraction) {
     const Fit& fa = region_fit_[size_t(a)];
@@ -279,22 +284,22 @@ void PlaneSegmenter::mergeRegions() {
     const double ob = offsetTolerance(fb, region_sums_[size_t(b)].n, fa.centroid, region_sums_[size_t(a)].n, fraction);
     return std::abs(fa.n.dot(fb.centroid) - fa.rho) <= oa && std::abs(fb.n.dot(fa.centroid) - fb.rho) <= ob;
   };
-  for (int cy = 0; cy < cells_y_; ++cy)
-    for (int cx = 0; cx < cells_x_; ++cx) {
-      const size_t c = size_t(cy) * cells_x_ + cx;
-      if (cell_region_[c] < 0) continue;
+  for (int cy = 0; cy < grid.ny; ++cy)
+    for (int cx = 0; cx < grid.nx; ++cx) {
+      const size_t c = size_t(cy) * grid.nx + cx;
+      if (grid.region[c] < 0) continue;
       // Forward half of the (2 g + 1)^2 window: the neighbours, and across
       // gaps of merge_gap_cells cells (shelf boards in front of a back panel, a
       // table leg in front of a wall).
-      const int g = opt_.merge_gap_cells + 1;
+      const int g = gap_cells + 1;
       for (int dy = 0; dy <= g; ++dy)
         for (int dx = -g; dx <= g; ++dx) {
           if (dy == 0 && dx <= 0) continue;
           const int nx = cx + dx, ny = cy + dy;
-          if (nx < 0 || nx >= cells_x_ || ny >= cells_y_) continue;
-          const size_t k = size_t(ny) * cells_x_ + nx;
-          if (cell_region_[k] < 0) continue;
-          const int a = findRoot(cell_region_[c]), b = findRoot(cell_region_[k]);
+          if (nx < 0 || nx >= grid.nx || ny >= grid.ny) continue;
+          const size_t k = size_t(ny) * grid.nx + nx;
+          if (grid.region[k] < 0) continue;
+          const int a = findRoot(grid.region[c]), b = findRoot(grid.region[k]);
           if (a == b || !compatible(a, b,
                                     modelFraction(region_colour_[size_t(a)], region_colour_[size_t(b)],
                                                   region_colour_[size_t(a)])))
@@ -332,15 +337,15 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
                         seg_fit_[s].rho, c * c, lu * lu * n.x() * n.x() + lv * lv * n.y() * n.y()};
   }
   // Per cell: the distinct segments of its 3x3 cell neighbourhood (<= 9).
-  for (int cy = 0; cy < cells_y_; ++cy)
-    for (int cx = 0; cx < cells_x_; ++cx) {
-      int* cand = &cell_candidates_[10 * (size_t(cy) * cells_x_ + cx)];
+  for (int cy = 0; cy < coarse_.ny; ++cy)
+    for (int cx = 0; cx < coarse_.nx; ++cx) {
+      int* cand = &cell_candidates_[10 * (size_t(cy) * coarse_.nx + cx)];
       int count = 0;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int x = cx + dx, y = cy + dy;
-          if (x < 0 || y < 0 || x >= cells_x_ || y >= cells_y_) continue;
-          const int r = cell_region_[size_t(y) * cells_x_ + x];
+          if (x < 0 || y < 0 || x >= coarse_.nx || y >= coarse_.ny) continue;
+          const int r = coarse_.region[size_t(y) * coarse_.nx + x];
           if (r < 0) continue;
           const int s = region_segment_[size_t(findRoot(r))];
           if (std::find(cand + 1, cand + 1 + count, s) == cand + 1 + count) cand[1 + count++] = s;
@@ -350,12 +355,13 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       // the cell holds no pixels beyond the grid. Its inliers' moments then
       // come from the cell's sums (weighted at the cell's centroid) instead
       // of per pixel; only the few rejected pixels are summed individually.
-      const size_t c = size_t(cy) * cells_x_ + cx;
-      const bool edge = (cx + 1 == cells_x_ && width_ % opt_.cell_size_px) ||
-                        (cy + 1 == cells_y_ && height_ % opt_.cell_size_px);
-      cell_interior_[c] = !edge && count == 1 && cell_region_[c] >= 0 &&
-                          region_segment_[size_t(findRoot(cell_region_[c]))] == cand[1];
+      const size_t c = size_t(cy) * coarse_.nx + cx;
+      const bool edge = (cx + 1 == coarse_.nx && width_ % opt_.cell_size_px) ||
+                        (cy + 1 == coarse_.ny && height_ % opt_.cell_size_px);
+      cell_interior_[c] = !edge && count == 1 && coarse_.region[c] >= 0 &&
+                          region_segment_[size_t(findRoot(coarse_.region[c]))] == cand[1];
       cell_aux_[c] = Sums{};
+      cell_unclaimed_[c] = 0;
     }
   const int C = opt_.cell_size_px;
   const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
@@ -377,15 +383,15 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
   };
   for (v = 0; v < height_; ++v) {
     int32_t* lab = out->labels.ptr<int32_t>(v);
-    const int cy = std::min(v / C, cells_y_ - 1);
+    const int cy = std::min(v / C, coarse_.ny - 1);
     // Runs of pixels sharing a cell (the last cell also takes the columns
     // beyond the cell grid), so the candidate list is looked up once per run.
-    for (int cx = 0; cx < cells_x_; ++cx) {
-      const int u_begin = cx * C, u_end = cx + 1 == cells_x_ ? width_ : u_begin + C;
-      const int* cand = &cell_candidates_[10 * (size_t(cy) * cells_x_ + cx)];
+    for (int cx = 0; cx < coarse_.nx; ++cx) {
+      const int u_begin = cx * C, u_end = cx + 1 == coarse_.nx ? width_ : u_begin + C;
+      const int* cand = &cell_candidates_[10 * (size_t(cy) * coarse_.nx + cx)];
       const int n_cand = cand[0];
       const float* p = cloud.at(u_begin, v);
-      const size_t c = size_t(cy) * cells_x_ + cx;
+      const size_t c = size_t(cy) * coarse_.nx + cx;
       if (n_cand == 1) {
         // One candidate: plain sums per cell, weighted at the end (see below).
         // Interior cells sum the few rejected pixels, the others the accepted.
@@ -419,7 +425,10 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           if (d2 > k2 * var + floor2) continue;
           if (best < 0 || d2 < best_d2) best = cand[i], best_d2 = d2, best_var = var;
         }
-        if (best < 0) continue;
+        if (best < 0) {
+          ++cell_unclaimed_[c];  // for the fine pass (plane_fine.cpp)
+          continue;
+        }
         lab[u] = best;
         // Weighted moments in the same pass, weights 1 / sigma_n^2 from the
         // region's plane (the refit moves the normal by well under a degree,
@@ -446,15 +455,15 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
   }
   // Single-candidate cells: the inliers' sums (interior: cell sums minus the
   // rejected) with the weight at their centroid.
-  for (int cy = 0; cy < cells_y_; ++cy)
-    for (int cx = 0; cx < cells_x_; ++cx) {
-      const size_t c = size_t(cy) * cells_x_ + cx;
+  for (int cy = 0; cy < coarse_.ny; ++cy)
+    for (int cx = 0; cx < coarse_.nx; ++cx) {
+      const size_t c = size_t(cy) * coarse_.nx + cx;
       if (cell_candidates_[10 * c] != 1) continue;
       const int s = cell_candidates_[10 * c + 1];
       Sums in = cell_aux_[c];
       if (cell_interior_[c]) {
         const Sums& rej = cell_aux_[c];
-        in = cell_sums_[c];
+        in = coarse_.sums[c];
         in.n -= rej.n;
         for (int i = 0; i < 3; ++i) in.s[i] -= rej.s[i];
         for (int i = 0; i < 6; ++i) in.ss[i] -= rej.ss[i];
@@ -473,8 +482,8 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       a.z3 += in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0);
       a.count += int(in.n);
       // The cell's rectangle (the last column / row also holds the pixels beyond the grid).
-      a.u0 = std::min(a.u0, cx * C), a.u1 = std::max(a.u1, cx + 1 == cells_x_ ? width_ - 1 : cx * C + C - 1);
-      a.v0 = std::min(a.v0, cy * C), a.v1 = std::max(a.v1, cy + 1 == cells_y_ ? height_ - 1 : cy * C + C - 1);
+      a.u0 = std::min(a.u0, cx * C), a.u1 = std::max(a.u1, cx + 1 == coarse_.nx ? width_ - 1 : cx * C + C - 1);
+      a.v0 = std::min(a.v0, cy * C), a.v1 = std::max(a.v1, cy + 1 == coarse_.ny ? height_ - 1 : cy * C + C - 1);
     }
 }
 
@@ -485,18 +494,21 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, 
   out->labels.create(std::max(height_, 0), std::max(width_, 0), CV_32SC1);
   out->segments.clear();
   out->cells = out->planar_cells = out->regions = out->merged_regions = 0;
-  if (cells_x_ == 0 || cells_y_ == 0 || cloud.xyz_m.size() < size_t(width_) * height_ * 3) {
+  if (coarse_.nx == 0 || coarse_.ny == 0 || cloud.xyz_m.size() < size_t(width_) * height_ * 3) {
     out->labels.setTo(-1);
     return;
   }  // otherwise refinePixels() writes every label
   computeCellColours(color_bgr);
   computeCells(cloud);
-  growRegions();
-  mergeRegions();
-  out->cells = int(cell_planar_.size());
-  out->planar_cells = int(std::count(cell_planar_.begin(), cell_planar_.end(), uint8_t(1)));
+  region_sums_.clear(), region_fit_.clear(), region_parent_.clear(), region_cells_.clear();
+  region_colour_.clear();
+  growRegions(coarse_);
+  mergeRegions(coarse_, opt_.merge_gap_cells);
+  out->cells = int(coarse_.planar.size());
+  out->planar_cells = int(std::count(coarse_.planar.begin(), coarse_.planar.end(), uint8_t(1)));
   out->regions = int(region_parent_.size());
   refinePixels(cloud, out);
+  finePass(cloud, out);
   out->merged_regions = int(seg_fit_.size());
   finalFit(out);
 }

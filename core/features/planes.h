@@ -94,6 +94,12 @@ struct PlaneSegmenterOptions {
   double pixel_distance_sigmas = 3.0;  // refinement: a pixel joins a plane within this * its sigma_n
   double pixel_distance_floor_m = 0.001;
   int min_pixels = 500;  // smaller segments are dropped
+  // Second pass over the pixels no segment took, with cells of this size and
+  // at least fine_min_valid_fraction of them unclaimed and valid: surfaces
+  // narrower than a cell (table aprons and legs, shelf boards, door leaves
+  // seen edge-on). 0: off.
+  int fine_cell_size_px = 8;
+  double fine_min_valid_fraction = 0.5;
   // The (s1, s2, rho) covariance is the inverse information of independent
   // points times this (1 is the textbook value), plus the cluster-robust term
   // below. Depth error is spatially correlated (1/8 px disparity steps,
@@ -179,10 +185,23 @@ class PlaneSegmenter {
 
  private:
   void resize(int width, int height);
+  // A grid of square cells and their fits; the coarse one covers the image,
+  // the fine one the pixels the coarse segments leave (plane_fine.cpp).
+  struct CellGrid {
+    int nx = 0, ny = 0, size_px = 0;
+    std::vector<Sums> sums;
+    std::vector<Fit> fit;
+    std::vector<uint8_t> planar;
+    std::vector<int> region;  // -1 none
+    void resize(int width, int height, int cell_px);
+  };
   void computeCells(const OrganizedCloud& cloud);
-  void growRegions();
-  void mergeRegions();
+  void growRegions(CellGrid& grid);
+  void mergeRegions(const CellGrid& grid, int gap_cells);
   void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void finePixels(const OrganizedCloud& cloud, int first_segment, PlaneSegmentation* out);
   void finalFit(PlaneSegmentation* out);
   void clusterCovariance(PlaneSegmentation* out);
   void fitSegment(int s, PlaneSegment* seg);
@@ -198,16 +217,18 @@ class PlaneSegmenter {
   PinholeIntrinsics K_;
   PlaneSegmenterOptions opt_;
   DepthNoiseModel noise_;
-  int width_ = 0, height_ = 0, cells_x_ = 0, cells_y_ = 0;
+  int width_ = 0, height_ = 0;
   double ray_noise2_ = 0;
   cv::Mat cell_colour_;  // CV_8UC3 cells_y x cells_x mean colours
   bool have_colour_ = false;
 
   // Per cell.
-  std::vector<Sums> cell_sums_;
-  std::vector<Fit> cell_fit_;
-  std::vector<uint8_t> cell_planar_;
-  std::vector<int> cell_region_;  // -1 none
+  CellGrid coarse_, fine_;
+  std::vector<int> fine_candidates_;  // per fine cell: count, then up to 9 new segment ids
+  // Per coarse cell: up to 3 fine-pass segments in its 3 x 3 neighbourhood
+  // (count first), so mergeCoplanar() sees them as neighbours.
+  std::vector<int> coarse_fine_segments_;
+  std::vector<uint8_t> seg_small_;  // candidates below min_pixels (fineCells())
   std::vector<int> cell_order_;
   std::vector<int> queue_;
   // Per region (at most one per cell).
@@ -221,6 +242,7 @@ class PlaneSegmenter {
   std::vector<Sums> cell_aux_;          // single-candidate cells: rejected (interior) or accepted pixels
   std::vector<int> cell_candidates_;    // per cell: count, then up to 9 segment ids
   std::vector<Sums> cell_inliers_;      // single-candidate cells: their inliers' sums
+  std::vector<int> cell_unclaimed_;     // multi-candidate cells: valid pixels no candidate took
   // Per output segment candidate, pass accumulators.
   std::vector<int> seg_origin_;  // kept segment -> candidate index
   struct Weighted {

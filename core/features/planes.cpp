@@ -8,7 +8,9 @@
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 namespace facet::features {
@@ -315,6 +317,21 @@ void PlaneSegmenter::mergeRegions(const CellGrid& grid, int gap_cells) {
     }
 }
 
+void PlaneSegmenter::addWeighted(const Sums& in, int s) {
+  // The points' moments with one weight, 1 / sigma_n^2 at their centroid.
+  const PixelPlane& f = pixel_planes_[size_t(s)];
+  const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
+  const double np = f.nx * x + f.ny * y + f.nz * z;
+  const double w = 1.0 / (z * z * (f.a * np * np + f.b));
+  Weighted& a = seg_weighted_[size_t(s)];
+  a.w += w * in.n;
+  for (int i = 0; i < 3; ++i) a.wp[i] += w * in.s[i], a.s[i] += in.s[i];
+  for (int i = 0; i < 6; ++i) a.wpp[i] += w * in.ss[i];
+  // sum z^3 to second order about the mean: N zm^3 + 3 zm sum (z - zm)^2
+  a.z3 += in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0);
+  a.count += int(in.n);
+}
+
 void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
   // Root regions -> candidate segments.
   region_segment_.assign(region_parent_.size(), -1);
@@ -366,93 +383,112 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
   const int C = opt_.cell_size_px;
   const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
   const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
-  // Moments of consecutive pixels of one segment go to a local accumulator
-  // first: adding straight into seg_weighted_ chains every pixel through a
-  // store and a reload of the same memory.
-  Weighted run;
-  int run_seg = -1, v = 0;
-  auto flush = [&] {
-    if (run_seg < 0) return;
-    Weighted& a = seg_weighted_[size_t(run_seg)];
-    a.w += run.w, a.z3 += run.z3, a.count += run.count;
-    for (int i = 0; i < 3; ++i) a.wp[i] += run.wp[i], a.s[i] += run.s[i];
-    for (int i = 0; i < 6; ++i) a.wpp[i] += run.wpp[i];
-    a.u0 = std::min(a.u0, run.u0), a.u1 = std::max(a.u1, run.u1);
-    a.v0 = std::min(a.v0, v), a.v1 = std::max(a.v1, v);
-    run_seg = -1;
-  };
-  for (v = 0; v < height_; ++v) {
-    int32_t* lab = out->labels.ptr<int32_t>(v);
-    const int cy = std::min(v / C, coarse_.ny - 1);
-    // Runs of pixels sharing a cell (the last cell also takes the columns
-    // beyond the cell grid), so the candidate list is looked up once per run.
+  // Cell by cell (the last column / row of cells also takes the pixels beyond
+  // the grid), so each cell's candidate list is looked up once.
+  for (int cy = 0; cy < coarse_.ny; ++cy)
     for (int cx = 0; cx < coarse_.nx; ++cx) {
       const int u_begin = cx * C, u_end = cx + 1 == coarse_.nx ? width_ : u_begin + C;
-      const int* cand = &cell_candidates_[10 * (size_t(cy) * coarse_.nx + cx)];
-      const int n_cand = cand[0];
-      const float* p = cloud.at(u_begin, v);
+      const int v_begin = cy * C, v_end = cy + 1 == coarse_.ny ? height_ : v_begin + C;
       const size_t c = size_t(cy) * coarse_.nx + cx;
+      const int* cand = &cell_candidates_[10 * c];
+      const int n_cand = cand[0];
+      if (n_cand == 0) {
+        for (int v = v_begin; v < v_end; ++v) std::fill_n(out->labels.ptr<int32_t>(v) + u_begin, u_end - u_begin, -1);
+        continue;
+      }
       if (n_cand == 1) {
         // One candidate: plain sums per cell, weighted at the end (see below).
         // Interior cells sum the few rejected pixels, the others the accepted.
         const bool interior = cell_interior_[c];
         const PixelPlane& f = pixel_planes_[size_t(cand[1])];
         Sums& aux = cell_aux_[c];
+        if (interior) {
+          // Most pixels of the image: a branch-free test the compiler
+          // vectorises (float is ample for a distance of a few sigma), then
+          // the few rejected valid pixels are summed.
+          const float nx = float(f.nx), ny = float(f.ny), nz = float(f.nz), rho = float(f.rho);
+          const float a = float(f.a), b = float(f.b), k2f = float(k2), floor2f = float(floor2);
+          const int32_t s = cand[1];
+          for (int v = v_begin; v < v_end; ++v) {
+            int32_t* lab = out->labels.ptr<int32_t>(v) + u_begin;
+            const float* p = cloud.at(u_begin, v);
+            const int n = u_end - u_begin;
+            int rejected = 0;
+            for (int i = 0; i < n; ++i) {
+              const float x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+              const float np = nx * x + ny * y + nz * z;
+              const float d = np - rho;
+              const bool inlier = d * d <= k2f * z * z * (a * np * np + b) + floor2f;  // false for NaN
+              lab[i] = inlier ? s : -1;
+              rejected += !inlier;
+            }
+            if (rejected == 0) continue;
+            for (int i = 0; i < n; ++i)
+              if (lab[i] < 0 && p[3 * i + 2] == p[3 * i + 2]) aux.add(p + 3 * i);
+          }
+          continue;
+        }
+        for (int v = v_begin; v < v_end; ++v) {
+          int32_t* lab = out->labels.ptr<int32_t>(v);
+          const float* p = cloud.at(u_begin, v);
+          for (int u = u_begin; u < u_end; ++u, p += 3) {
+            lab[u] = -1;
+            if (!(p[2] == p[2])) continue;
+            const double x = p[0], y = p[1], z = p[2];
+            const double np = f.nx * x + f.ny * y + f.nz * z;
+            const double d = np - f.rho;
+            const bool inlier = d * d <= k2 * z * z * (f.a * np * np + f.b) + floor2;
+            if (inlier) lab[u] = cand[1];
+            if (inlier != interior) aux.add(p);
+          }
+        }
+        continue;
+      }
+      // Several candidates: plain sums per candidate in this cell, weighted
+      // at the cell's end with the weight at their centroid, as for the
+      // single-candidate cells (one plane's pixels within a cell are at
+      // nearly one depth; a per-pixel weight measured no better and cost a
+      // division and ten products per pixel).
+      Sums acc[9];
+      int bu0[9], bu1[9], bv0[9], bv1[9];
+      for (int i = 0; i < n_cand; ++i) bu0[i] = bv0[i] = INT32_MAX, bu1[i] = bv1[i] = -1;
+      int unclaimed = 0;
+      for (int v = v_begin; v < v_end; ++v) {
+        int32_t* lab = out->labels.ptr<int32_t>(v);
+        const float* p = cloud.at(u_begin, v);
         for (int u = u_begin; u < u_end; ++u, p += 3) {
           lab[u] = -1;
           if (!(p[2] == p[2])) continue;
           const double x = p[0], y = p[1], z = p[2];
-          const double np = f.nx * x + f.ny * y + f.nz * z;
-          const double d = np - f.rho;
-          const bool inlier = d * d <= k2 * z * z * (f.a * np * np + f.b) + floor2;
-          if (inlier) lab[u] = cand[1];
-          if (inlier != interior) aux.add(p);
+          int best = -1;
+          double best_d2 = 0;
+          for (int i = 0; i < n_cand; ++i) {
+            const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
+            const double np = f.nx * x + f.ny * y + f.nz * z;
+            const double d = np - f.rho;
+            const double d2 = d * d;
+            if (d2 > k2 * z * z * (f.a * np * np + f.b) + floor2) continue;
+            if (best < 0 || d2 < best_d2) best = i, best_d2 = d2;
+          }
+          if (best < 0) {
+            ++unclaimed;  // for the fine pass (plane_fine.cpp)
+            continue;
+          }
+          lab[u] = cand[1 + best];
+          acc[best].add(p);
+          bu0[best] = std::min(bu0[best], u), bu1[best] = std::max(bu1[best], u);
+          bv0[best] = std::min(bv0[best], v), bv1[best] = v;
         }
-        continue;
       }
-      for (int u = u_begin; u < u_end; ++u, p += 3) {
-        lab[u] = -1;
-        if (n_cand == 0 || !(p[2] == p[2])) continue;
-        const double x = p[0], y = p[1], z = p[2];
-        int best = -1;
-        double best_d2 = 0, best_var = 0;
-        for (int i = 1; i <= n_cand; ++i) {
-          const PixelPlane& f = pixel_planes_[size_t(cand[i])];
-          const double np = f.nx * x + f.ny * y + f.nz * z;
-          const double d = np - f.rho;
-          const double d2 = d * d;
-          const double var = z * z * (f.a * np * np + f.b);
-          if (d2 > k2 * var + floor2) continue;
-          if (best < 0 || d2 < best_d2) best = cand[i], best_d2 = d2, best_var = var;
-        }
-        if (best < 0) {
-          ++cell_unclaimed_[c];  // for the fine pass (plane_fine.cpp)
-          continue;
-        }
-        lab[u] = best;
-        // Weighted moments in the same pass, weights 1 / sigma_n^2 from the
-        // region's plane (the refit moves the normal by well under a degree,
-        // which changes the weights negligibly). Pixels in a row-run of one
-        // segment are consecutive, so run.u0 / u1 are its first / last.
-        if (best != run_seg) {
-          flush();
-          run = Weighted{};
-          run.u0 = u, run_seg = best;
-        }
-        const double w = double(1.0f / float(best_var));  // float: the weight needs no more, and is faster
-        const double wx = w * x, wy = w * y, wz = w * z;
-        run.w += w;
-        run.wp[0] += wx, run.wp[1] += wy, run.wp[2] += wz;
-        run.wpp[0] += wx * x, run.wpp[1] += wx * y, run.wpp[2] += wx * z;
-        run.wpp[3] += wy * y, run.wpp[4] += wy * z, run.wpp[5] += wz * z;
-        run.z3 += z * z * z;
-        run.s[0] += x, run.s[1] += y, run.s[2] += z;
-        ++run.count;
-        run.u1 = u;
+      cell_unclaimed_[c] = unclaimed;
+      for (int i = 0; i < n_cand; ++i) {
+        if (acc[i].n <= 0) continue;
+        addWeighted(acc[i], cand[1 + i]);
+        Weighted& a = seg_weighted_[size_t(cand[1 + i])];
+        a.u0 = std::min(a.u0, bu0[i]), a.u1 = std::max(a.u1, bu1[i]);
+        a.v0 = std::min(a.v0, bv0[i]), a.v1 = std::max(a.v1, bv1[i]);
       }
     }
-    flush();
-  }
   // Single-candidate cells: the inliers' sums (interior: cell sums minus the
   // rejected) with the weight at their centroid.
   for (int cy = 0; cy < coarse_.ny; ++cy)
@@ -470,17 +506,8 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       }
       cell_inliers_[c] = in;
       if (in.n <= 0) continue;
-      const PixelPlane& f = pixel_planes_[size_t(s)];
-      const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
-      const double np = f.nx * x + f.ny * y + f.nz * z;
-      const double w = 1.0 / (z * z * (f.a * np * np + f.b));
+      addWeighted(in, s);
       Weighted& a = seg_weighted_[size_t(s)];
-      a.w += w * in.n;
-      for (int i = 0; i < 3; ++i) a.wp[i] += w * in.s[i], a.s[i] += in.s[i];
-      for (int i = 0; i < 6; ++i) a.wpp[i] += w * in.ss[i];
-      // sum z^3 to second order about the mean: N zm^3 + 3 zm sum (z - zm)^2
-      a.z3 += in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0);
-      a.count += int(in.n);
       // The cell's rectangle (the last column / row also holds the pixels beyond the grid).
       a.u0 = std::min(a.u0, cx * C), a.u1 = std::max(a.u1, cx + 1 == coarse_.nx ? width_ - 1 : cx * C + C - 1);
       a.v0 = std::min(a.v0, cy * C), a.v1 = std::max(a.v1, cy + 1 == coarse_.ny ? height_ - 1 : cy * C + C - 1);

@@ -199,6 +199,7 @@ class PlaneSegmenter {
   void growRegions(CellGrid& grid);
   void mergeRegions(const CellGrid& grid, int gap_cells);
   void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void addWeighted(const Sums& points, int segment);  // into seg_weighted_[segment]
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finePixels(const OrganizedCloud& cloud, int first_segment, PlaneSegmentation* out);

@@ -41,6 +41,7 @@ add_library(facet_features
   features/planes.cpp
   features/plane_fit.cpp
   features/plane_fine.cpp
+  features/plane_split.cpp
   features/lines.cpp
   features/lines_planes.cpp
   features/outline.cpp

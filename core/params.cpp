@@ -43,6 +43,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Threads for one frame's features: 2 builds the outlines beside the line extraction"},
       {"planes.cell_size_px", 16, 4, 128, true, "Plane segmentation cell size (40 x 30 cells on 640 x 480)"},
       {"planes.min_pixels", 500, 3, 1e6, true, "Plane segments with fewer pixels are dropped"},
+      {"planes.split_model_fraction", 1.0, 0, 10, false,
+       "Region split: cells off the region's plane by their noise + this many sigma (+3 mm) may split off"},
       {"planes.fine_cell_size_px", 8, 0, 64, true,
        "Second pass over unclaimed pixels with cells this size (narrow surfaces); 0 = off"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},

@@ -152,6 +152,16 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
     for (int i = 0; i < 3; ++i) d = std::max(d, std::abs(ca[i] / ca[3] - cb[i] / cb[3]));
     return d > opt_.colour_step ? opt_.offset_model_fraction_colour_edge : opt_.offset_model_fraction;
   };
+  // Segments of a region and of a part split off it (plane_split.cpp) stay apart.
+  auto splitApart = [&](int a, int b) {
+    for (const auto& [q, r] : split_pairs_) {
+      const int sq = region_segment_[size_t(findRoot(q))], sr = region_segment_[size_t(findRoot(r))];
+      if (sq < 0 || sr < 0) continue;
+      const int kq = seg_remap_[size_t(sq)], kr = seg_remap_[size_t(sr)];
+      if ((kq == a && kr == b) || (kq == b && kr == a)) return true;
+    }
+    return false;
+  };
   const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
   bool any = false;
   for (int a = 0; a < S; ++a)
@@ -183,7 +193,7 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
           std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m) > tb)
         continue;
       const int ra = root(a), rb = root(b);
-      if (ra == rb) continue;
+      if (ra == rb || splitApart(a, b)) continue;
       seg_merge_parent_[size_t(std::max(ra, rb))] = std::min(ra, rb);
       any = true;
     }

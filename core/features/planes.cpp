@@ -33,6 +33,9 @@ void PlaneSegmenterOptions::Check() const {
   need(merge_angle_deg > 0 && merge_angle_deg < 90, "merge_angle_deg must be in (0, 90)");
   need(pixel_distance_sigmas > 0 && pixel_distance_floor_m >= 0, "pixel distance bounds must be positive");
   need(min_pixels >= 3, "min_pixels must be >= 3");
+  need(own_region_bonus >= 0, "own_region_bonus must be >= 0");
+  need(split_min_cells >= 0 && split_min_part_cells >= 1 && split_model_fraction >= 0,
+       "split_min_cells >= 0, split_min_part_cells >= 1 and split_model_fraction >= 0 needed");
   need(fine_cell_size_px == 0 || (fine_cell_size_px >= 2 && fine_cell_size_px <= 64),
        "fine_cell_size_px must be 0 (off) or in [2, 64]");
   need(fine_cell_size_px == 0 || cell_size_px % fine_cell_size_px == 0,
@@ -273,6 +276,7 @@ void PlaneSegmenter::growRegions(CellGrid& g) {
 void PlaneSegmenter::mergeRegions(const CellGrid& grid, int gap_cells) {
   const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
   auto compatible = [&](int a, int b, double fraction) {
+    if (!split_pairs_.empty() && wereSplit(a, b)) return false;
     const Fit& fa = region_fit_[size_t(a)];
     const Fit& fb = region_fit_[size_t(b)];
     if (fa.n.dot(fb.n) < cos_merge) return false;
@@ -383,6 +387,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
   const int C = opt_.cell_size_px;
   const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
   const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
+  const double cos_parallel = std::cos(2 * opt_.merge_angle_deg * kDegToRad);
   // Cell by cell (the last column / row of cells also takes the pixels beyond
   // the grid), so each cell's candidate list is looked up once.
   for (int cy = 0; cy < coarse_.ny; ++cy)
@@ -453,6 +458,27 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       int bu0[9], bu1[9], bv0[9], bv1[9];
       for (int i = 0; i < n_cand; ++i) bu0[i] = bv0[i] = INT32_MAX, bu1[i] = bv1[i] = -1;
       int unclaimed = 0;
+      // A cell grown into a region favours that region over planes parallel
+      // to it (within twice merge_angle_deg): at range two parallel planes a
+      // picture's depth apart are within one pixel's noise of each other,
+      // and "nearest plane" would deal the wall's pixels round the picture
+      // out to both at random (tilting the picture's fit). Otherwise, and in
+      // cells of no region, the nearest candidate takes the pixel.
+      int own = -1;
+      const double own_bonus = opt_.own_region_bonus;
+      bool own_parallel[9] = {};
+      if (own_bonus > 0 && coarse_.region[c] >= 0) {
+        const int s_own = region_segment_[size_t(findRoot(coarse_.region[c]))];
+        for (int i = 0; i < n_cand; ++i)
+          if (cand[1 + i] == s_own) own = i;
+        if (own >= 0) {
+          const PixelPlane& fo = pixel_planes_[size_t(cand[1 + own])];
+          for (int i = 0; i < n_cand; ++i) {
+            const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
+            own_parallel[i] = i != own && std::abs(f.nx * fo.nx + f.ny * fo.ny + f.nz * fo.nz) > cos_parallel;
+          }
+        }
+      }
       for (int v = v_begin; v < v_end; ++v) {
         int32_t* lab = out->labels.ptr<int32_t>(v);
         const float* p = cloud.at(u_begin, v);
@@ -462,14 +488,22 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           const double x = p[0], y = p[1], z = p[2];
           int best = -1;
           double best_d2 = 0;
+          double own_d2 = 0, own_var = 0;
+          bool own_fits = false;
           for (int i = 0; i < n_cand; ++i) {
             const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
             const double np = f.nx * x + f.ny * y + f.nz * z;
             const double d = np - f.rho;
             const double d2 = d * d;
-            if (d2 > k2 * z * z * (f.a * np * np + f.b) + floor2) continue;
+            const double var = z * z * (f.a * np * np + f.b);
+            if (d2 > k2 * var + floor2) continue;
+            if (i == own) own_fits = true, own_d2 = d2, own_var = var;
             if (best < 0 || d2 < best_d2) best = i, best_d2 = d2;
           }
+          // Against a parallel plane the own region keeps the pixel unless
+          // the other is nearer by own_region_bonus sigma^2. (At a crease
+          // the nearest plane is right: there the planes part.)
+          if (own_fits && best != own && own_parallel[best] && own_d2 - own_bonus * own_var <= best_d2) best = own;
           if (best < 0) {
             ++unclaimed;  // for the fine pass (plane_fine.cpp)
             continue;
@@ -530,6 +564,7 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, 
   region_sums_.clear(), region_fit_.clear(), region_parent_.clear(), region_cells_.clear();
   region_colour_.clear();
   growRegions(coarse_);
+  splitRegions();
   mergeRegions(coarse_, opt_.merge_gap_cells);
   out->cells = int(coarse_.planar.size());
   out->planar_cells = int(std::count(coarse_.planar.begin(), coarse_.planar.end(), uint8_t(1)));

@@ -47,6 +47,7 @@
 #include <Eigen/StdVector>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 #include "core/camera.h"
@@ -93,11 +94,26 @@ struct PlaneSegmenterOptions {
   int merge_gap_cells = 1;             // regions this many cells apart may merge (0: only touching)
   double pixel_distance_sigmas = 3.0;  // refinement: a pixel joins a plane within this * its sigma_n
   double pixel_distance_floor_m = 0.001;
+  // Refinement: for a pixel of a cell grown into a region, another candidate
+  // plane must be nearer by this many sigma^2 (squared distance) to take it
+  // (see refinePixels()); 0: always the nearest candidate plane.
+  double own_region_bonus = 2.0;
   int min_pixels = 500;  // smaller segments are dropped
   // Second pass over the pixels no segment took, with cells of this size and
   // at least fine_min_valid_fraction of them unclaimed and valid: surfaces
   // narrower than a cell (table aprons and legs, shelf boards, door leaves
   // seen edge-on). 0: off.
+  // Region split (plane_split.cpp): regions of at least split_min_cells cells
+  // are refitted robustly over their cells' means; connected groups of at
+  // least split_min_part_cells cells off the plane by more than their noise
+  // plus split_model_fraction sigma_n + offset_floor_m become regions of
+  // their own (a picture on a wall at 3.5 m). split_min_cells 0: off.
+  int split_min_cells = 6;
+  int split_min_part_cells = 4;
+  double split_model_fraction = 1.0;
+  // ... and only where the cell means jump across the part's border by at
+  // least this share of its offset (a step; a real sensor's warp is gradual).
+  double split_step_fraction = 0.5;
   int fine_cell_size_px = 8;
   double fine_min_valid_fraction = 0.5;
   // The (s1, s2, rho) covariance is the inverse information of independent
@@ -198,6 +214,8 @@ class PlaneSegmenter {
   void computeCells(const OrganizedCloud& cloud);
   void growRegions(CellGrid& grid);
   void mergeRegions(const CellGrid& grid, int gap_cells);
+  void splitRegions();
+  bool wereSplit(int root_a, int root_b);  // one was split off the other (never re-merged)
   void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void addWeighted(const Sums& points, int segment);  // into seg_weighted_[segment]
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
@@ -229,6 +247,9 @@ class PlaneSegmenter {
   // Per coarse cell: up to 3 fine-pass segments in its 3 x 3 neighbourhood
   // (count first), so mergeCoplanar() sees them as neighbours.
   std::vector<int> coarse_fine_segments_;
+  std::vector<std::pair<int, int>> split_pairs_;  // (split-off region, region it left)
+  std::vector<int> region_first_, region_fill_, region_cell_list_;  // splitRegions(): cells by region
+  std::vector<uint8_t> cell_outlier_;
   std::vector<uint8_t> seg_small_;  // candidates below min_pixels (fineCells())
   std::vector<int> cell_order_;
   std::vector<int> queue_;

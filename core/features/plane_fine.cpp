@@ -7,7 +7,9 @@
 // cell -- grown and merged with the same tests, and their pixels assigned as
 // in refinePixels(). See planes.h.
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 
 #include "core/features/planes.h"
 #include "core/features/planes_internal.h"
@@ -26,41 +28,35 @@ void PlaneSegmenter::CellGrid::resize(int width, int height, int cell_px) {
 }
 
 void PlaneSegmenter::fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out) {
-  const int F = fine_.size_px;
-  std::fill(fine_.sums.begin(), fine_.sums.end(), Sums{});
+  // refinePixels() has summed the unclaimed pixels per fine cell. Candidates
+  // that finalFit() will drop (fewer than min_pixels) give their pixels back
+  // too: a narrow surface is often a string of such fragments.
+  const int F = fine_.size_px, C = opt_.cell_size_px;
   std::fill(fine_.region.begin(), fine_.region.end(), -1);
   std::fill(fine_.planar.begin(), fine_.planar.end(), uint8_t(0));
-  // Candidates that finalFit() will drop (fewer than min_pixels) give their
-  // pixels back: the narrow surface is often a string of such fragments.
   seg_small_.resize(seg_weighted_.size());
-  for (size_t s = 0; s < seg_weighted_.size(); ++s) seg_small_[s] = seg_weighted_[s].count < opt_.min_pixels;
-  const double min_valid = opt_.fine_min_valid_fraction * F * F;
-  // Only coarse cells that can hold a fine cell's worth of unclaimed pixels
-  // are scanned (F divides the coarse cell size, see Check()): most of the
-  // image is inside segments and is skipped.
-  const int C = opt_.cell_size_px;
-  for (int cy = 0; cy < coarse_.ny; ++cy)
+  bool any_small = false;
+  for (size_t s = 0; s < seg_weighted_.size(); ++s) {
+    seg_small_[s] = seg_weighted_[s].count > 0 && seg_weighted_[s].count < opt_.min_pixels;
+    any_small = any_small || seg_small_[s];
+  }
+  const int fine_w = fine_.nx * F, fine_h = fine_.ny * F;
+  for (int cy = 0; any_small && cy < coarse_.ny; ++cy)
     for (int cx = 0; cx < coarse_.nx; ++cx) {
-      const size_t c = size_t(cy) * coarse_.nx + cx;
-      const int* cand = &cell_candidates_[10 * c];
+      const int* cand = &cell_candidates_[10 * (size_t(cy) * coarse_.nx + cx)];
       bool small = false;
       for (int i = 1; i <= cand[0]; ++i) small = small || seg_small_[size_t(cand[i])];
-      double unclaimed = coarse_.sums[c].n;  // no candidates, or a small one: all valid pixels
-      if (cand[0] == 1 && !small)
-        unclaimed = cell_interior_[c] ? cell_aux_[c].n : coarse_.sums[c].n - cell_aux_[c].n;
-      else if (cand[0] > 1 && !small)
-        unclaimed = cell_unclaimed_[c];
-      if (unclaimed < min_valid) continue;
-      for (int v = cy * C; v < cy * C + C; ++v) {
+      if (!small) continue;
+      const int u_end = std::min(cx * C + C, fine_w), v_end = std::min(cy * C + C, fine_h);
+      for (int v = cy * C; v < v_end; ++v) {
         int32_t* lab = out->labels.ptr<int32_t>(v);
         const float* p = cloud.at(cx * C, v);
         Sums* row = &fine_.sums[size_t(v / F) * fine_.nx];
-        for (int u = cx * C; u < cx * C + C; ++u, p += 3) {
-          if (small && lab[u] >= 0 && seg_small_[size_t(lab[u])]) lab[u] = -1;
-          if (lab[u] < 0 && p[2] == p[2]) row[u / F].add(p);
-        }
+        for (int u = cx * C; u < u_end; ++u, p += 3)
+          if (lab[u] >= 0 && seg_small_[size_t(lab[u])]) lab[u] = -1, row[u / F].add(p);
       }
     }
+  const double min_valid = opt_.fine_min_valid_fraction * F * F;
   for (size_t c = 0; c < fine_.sums.size(); ++c) {
     const Sums& s = fine_.sums[c];
     if (s.n < min_valid) continue;
@@ -129,41 +125,48 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, int first_segment, 
     }
   const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
   const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
-  for (int v = 0; v < fine_.ny * F; ++v) {
-    int32_t* lab = out->labels.ptr<int32_t>(v);
-    const int cy = v / F;
+  // Cell by cell, plain sums per candidate weighted at their centroid (as in
+  // refinePixels()).
+  for (int cy = 0; cy < fine_.ny; ++cy)
     for (int cx = 0; cx < fine_.nx; ++cx) {
-      const int* cand = &fine_candidates_[10 * (size_t(cy) * fine_.nx + cx)];
-      if (cand[0] == 0) continue;
-      const float* p = cloud.at(cx * F, v);
-      for (int u = cx * F; u < cx * F + F; ++u, p += 3) {
-        if (lab[u] >= 0 || !(p[2] == p[2])) continue;
-        const double x = p[0], y = p[1], z = p[2];
-        int best = -1;
-        double best_d2 = 0, best_var = 0;
-        for (int i = 1; i <= cand[0]; ++i) {
-          const PixelPlane& f = pixel_planes_[size_t(cand[i])];
-          const double np = f.nx * x + f.ny * y + f.nz * z;
-          const double d2 = (np - f.rho) * (np - f.rho);
-          const double var = z * z * (f.a * np * np + f.b);
-          if (d2 > k2 * var + floor2) continue;
-          if (best < 0 || d2 < best_d2) best = cand[i], best_d2 = d2, best_var = var;
+      const size_t fc = size_t(cy) * fine_.nx + cx;
+      const int* cand = &fine_candidates_[10 * fc];
+      const int n_cand = cand[0];
+      if (n_cand == 0 || fine_.sums[fc].n <= 0) continue;  // nothing unclaimed here
+      Sums acc[9];
+      int bu0[9], bu1[9], bv0[9], bv1[9];
+      for (int i = 0; i < n_cand; ++i) bu0[i] = bv0[i] = INT32_MAX, bu1[i] = bv1[i] = -1;
+      for (int v = cy * F; v < cy * F + F; ++v) {
+        int32_t* lab = out->labels.ptr<int32_t>(v);
+        const float* p = cloud.at(cx * F, v);
+        for (int u = cx * F; u < cx * F + F; ++u, p += 3) {
+          if (lab[u] >= 0 || !(p[2] == p[2])) continue;
+          const double x = p[0], y = p[1], z = p[2];
+          int best = -1;
+          double best_d2 = 0;
+          for (int i = 0; i < n_cand; ++i) {
+            const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
+            const double np = f.nx * x + f.ny * y + f.nz * z;
+            const double d2 = (np - f.rho) * (np - f.rho);
+            if (d2 > k2 * z * z * (f.a * np * np + f.b) + floor2) continue;
+            if (best < 0 || d2 < best_d2) best = i, best_d2 = d2;
+          }
+          if (best < 0) continue;
+          lab[u] = cand[1 + best];
+          acc[best].add(p);
+          bu0[best] = std::min(bu0[best], u), bu1[best] = std::max(bu1[best], u);
+          bv0[best] = std::min(bv0[best], v), bv1[best] = v;
         }
-        if (best < first_segment) continue;
-        lab[u] = best;
-        Weighted& a = seg_weighted_[size_t(best)];
-        const double w = 1.0 / best_var;
-        a.w += w;
-        a.wp[0] += w * x, a.wp[1] += w * y, a.wp[2] += w * z;
-        a.wpp[0] += w * x * x, a.wpp[1] += w * x * y, a.wpp[2] += w * x * z;
-        a.wpp[3] += w * y * y, a.wpp[4] += w * y * z, a.wpp[5] += w * z * z;
-        a.z3 += z * z * z;
-        a.s[0] += x, a.s[1] += y, a.s[2] += z;
-        ++a.count;
-        a.u0 = std::min(a.u0, u), a.u1 = std::max(a.u1, u), a.v0 = std::min(a.v0, v), a.v1 = std::max(a.v1, v);
+      }
+      for (int i = 0; i < n_cand; ++i) {
+        if (acc[i].n <= 0) continue;
+        addWeighted(acc[i], cand[1 + i]);
+        Weighted& a = seg_weighted_[size_t(cand[1 + i])];
+        a.u0 = std::min(a.u0, bu0[i]), a.u1 = std::max(a.u1, bu1[i]);
+        a.v0 = std::min(a.v0, bv0[i]), a.v1 = std::max(a.v1, bv1[i]);
       }
     }
-  }
+  (void)first_segment;
 }
 
 }  // namespace facet::features

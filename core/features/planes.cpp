@@ -72,7 +72,6 @@ void PlaneSegmenter::resize(int width, int height) {
   cell_interior_.assign(coarse_.sums.size(), 0);
   cell_aux_.assign(coarse_.sums.size(), Sums{});
   cell_inliers_.assign(coarse_.sums.size(), Sums{});
-  cell_unclaimed_.assign(coarse_.sums.size(), 0);
   seg_origin_.reserve(cells), seg_weighted_.reserve(cells), seg_fit_.reserve(cells),
       seg_remap_.reserve(cells);
   pixel_planes_.reserve(cells);
@@ -382,12 +381,19 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       cell_interior_[c] = !edge && count == 1 && coarse_.region[c] >= 0 &&
                           region_segment_[size_t(findRoot(coarse_.region[c]))] == cand[1];
       cell_aux_[c] = Sums{};
-      cell_unclaimed_[c] = 0;
     }
   const int C = opt_.cell_size_px;
   const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
   const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
   const double cos_parallel = std::cos(2 * opt_.merge_angle_deg * kDegToRad);
+  // The pixels no candidate takes are summed per fine cell on the way, for
+  // the fine pass (plane_fine.cpp), which then needs no pixel scan of its own.
+  const bool fine = fine_.nx > 0 && fine_.ny > 0;
+  const int F = std::max(fine_.size_px, 1), fine_w = fine_.nx * F, fine_h = fine_.ny * F;
+  if (fine) std::fill(fine_.sums.begin(), fine_.sums.end(), Sums{});
+  auto addFine = [&](int u, int v, const float* p) {
+    if (u < fine_w && v < fine_h) fine_.sums[size_t(v / F) * fine_.nx + u / F].add(p);
+  };
   // Cell by cell (the last column / row of cells also takes the pixels beyond
   // the grid), so each cell's candidate list is looked up once.
   for (int cy = 0; cy < coarse_.ny; ++cy)
@@ -398,7 +404,13 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       const int* cand = &cell_candidates_[10 * c];
       const int n_cand = cand[0];
       if (n_cand == 0) {
-        for (int v = v_begin; v < v_end; ++v) std::fill_n(out->labels.ptr<int32_t>(v) + u_begin, u_end - u_begin, -1);
+        for (int v = v_begin; v < v_end; ++v) {
+          std::fill_n(out->labels.ptr<int32_t>(v) + u_begin, u_end - u_begin, -1);
+          if (!fine) continue;
+          const float* p = cloud.at(u_begin, v);
+          for (int u = u_begin; u < u_end; ++u, p += 3)
+            if (p[2] == p[2]) addFine(u, v, p);
+        }
         continue;
       }
       if (n_cand == 1) {
@@ -429,7 +441,10 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
             }
             if (rejected == 0) continue;
             for (int i = 0; i < n; ++i)
-              if (lab[i] < 0 && p[3 * i + 2] == p[3 * i + 2]) aux.add(p + 3 * i);
+              if (lab[i] < 0 && p[3 * i + 2] == p[3 * i + 2]) {
+                aux.add(p + 3 * i);
+                if (fine) addFine(u_begin + i, v, p + 3 * i);
+              }
           }
           continue;
         }
@@ -443,8 +458,10 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
             const double np = f.nx * x + f.ny * y + f.nz * z;
             const double d = np - f.rho;
             const bool inlier = d * d <= k2 * z * z * (f.a * np * np + f.b) + floor2;
-            if (inlier) lab[u] = cand[1];
-            if (inlier != interior) aux.add(p);
+            if (inlier)
+              lab[u] = cand[1], aux.add(p);  // not interior: the accepted are summed
+            else if (fine)
+              addFine(u, v, p);
           }
         }
         continue;
@@ -457,7 +474,6 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       Sums acc[9];
       int bu0[9], bu1[9], bv0[9], bv1[9];
       for (int i = 0; i < n_cand; ++i) bu0[i] = bv0[i] = INT32_MAX, bu1[i] = bv1[i] = -1;
-      int unclaimed = 0;
       // A cell grown into a region favours that region over planes parallel
       // to it (within twice merge_angle_deg): at range two parallel planes a
       // picture's depth apart are within one pixel's noise of each other,
@@ -505,7 +521,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           // the nearest plane is right: there the planes part.)
           if (own_fits && best != own && own_parallel[best] && own_d2 - own_bonus * own_var <= best_d2) best = own;
           if (best < 0) {
-            ++unclaimed;  // for the fine pass (plane_fine.cpp)
+            if (fine) addFine(u, v, p);
             continue;
           }
           lab[u] = cand[1 + best];
@@ -514,7 +530,6 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           bv0[best] = std::min(bv0[best], v), bv1[best] = v;
         }
       }
-      cell_unclaimed_[c] = unclaimed;
       for (int i = 0; i < n_cand; ++i) {
         if (acc[i].n <= 0) continue;
         addWeighted(acc[i], cand[1 + i]);

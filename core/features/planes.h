@@ -264,7 +264,6 @@ class PlaneSegmenter {
   std::vector<Sums> cell_aux_;          // single-candidate cells: rejected (interior) or accepted pixels
   std::vector<int> cell_candidates_;    // per cell: count, then up to 9 segment ids
   std::vector<Sums> cell_inliers_;      // single-candidate cells: their inliers' sums
-  std::vector<int> cell_unclaimed_;     // multi-candidate cells: valid pixels no candidate took
   // Per output segment candidate, pass accumulators.
   std::vector<int> seg_origin_;  // kept segment -> candidate index
   struct Weighted {

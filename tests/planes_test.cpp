@@ -155,6 +155,14 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
         if (l >= 0) ++row[size_t(l)];
       }
     for (int l = 0; l < S; ++l) ASSERT_EQ(seg_pixels[size_t(l)], out.segments[size_t(l)].pixel_count);
+    // Every pixel lies in its segment's bounding box (the outline builder relies on it).
+    for (int v = 0; v < out.labels.rows; ++v)
+      for (int u = 0; u < out.labels.cols; ++u) {
+        const int l = out.labels.at<int32_t>(v, u);
+        if (l < 0) continue;
+        const Eigen::Vector4i& b = out.segments[size_t(l)].bbox_px;
+        ASSERT_TRUE(u >= b(0) && v >= b(1) && u <= b(2) && v <= b(3)) << "segment " << l << " pixel " << u << "," << v;
+      }
     // Under-segmentation: a segment with >= 20 % of itself on each of two GT planes.
     for (int l = 0; l < S; ++l) {
       int big = 0;

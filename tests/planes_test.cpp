@@ -241,20 +241,20 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
       "calibrates it\n",
       median(nees_normal), median(nees_rho), median(nees) / 2.37);
   ASSERT_GT(gt_total, 10);
-  // The bar is 95 %. Measured over 13 places: 80 % overall, 86 %
-  // within 3 m. The misses are under-segmentation at 3-4 m (door frames 2 cm
-  // and pictures 3 cm proud of their wall, where sigma_z is 16-28 mm) and
-  // surfaces narrower than a 16 px cell (table edges, shelf boards, door
-  // leaves seen edge-on). These bounds hold what is achieved, so a
-  // regression shows.
-  EXPECT_GE(recall, 0.78);
-  EXPECT_GE(double(detected_near) / std::max(gt_near, 1), 0.83);
+  // The bar is 95 %. Measured over 13 places: 85 % overall, 94 %
+  // within 3 m. The misses are mostly at 3-4.6 m, where sigma_z is 16-37 mm:
+  // door frames 2 cm proud of their wall and narrower than a cell, shelf
+  // boards and cabinet sides seen edge-on, parallel walls a few cm apart seen
+  // at grazing angles down a corridor, and door leaves seen edge-on. These
+  // bounds hold what is achieved, so a regression shows.
+  EXPECT_GE(recall, 0.83);
+  EXPECT_GE(double(detected_near) / std::max(gt_near, 1), 0.91);
   EXPECT_LE(median(normal_err_deg), 1.0);
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: the body of the distribution is calibrated (median NEES
-  // 2.63 for an ideal 2.37; mean of the best 90 % 5.6 for 3); the mean over
-  // all (21) is not, because under-segmented planes carry errors no
+  // 2.3 for an ideal 2.37; mean of the best 90 % 5.2 for 3); the mean over
+  // all (23) is not, because under-segmented planes carry errors no
   // Gaussian of their pixels predicts.
   EXPECT_GE(median(nees), 0.5 * 2.37);
   EXPECT_LE(median(nees), 2.0 * 2.37);

@@ -16,27 +16,38 @@
 //     (offsetTolerance()). Regions passing the same tests are then merged,
 //     also across a gap of `merge_gap_cells` (shelf boards in front of a back
 //     panel).
+//     Before merging, each region is refitted robustly over its cells'
+//     means, and connected groups of cells a step off its plane split off
+//     (plane_split.cpp: a picture 3 cm proud of a wall at 3.5 m, where one
+//     pixel's noise is 2-3 cm but a cell mean's 1-2 mm); merging never
+//     rejoins them.
 //  3. Pixel refinement: every valid pixel joins the region, among those of its
 //     own and the 8 neighbouring cells, with the smallest point-to-plane
 //     distance if that is within `pixel_distance_sigmas` sigma (per-point sigma
-//     along the normal). This recovers boundary and non-planar cells.
+//     along the normal); against a plane parallel to it, the region the
+//     pixel's cell grew into keeps it unless the other is nearer by
+//     `own_region_bonus` sigma^2. This recovers boundary and non-planar cells.
+//  3b. Fine pass (plane_fine.cpp): the pixels no segment took (and those of
+//     segments too small to keep) are tiled again with 8 px cells and grown,
+//     merged and assigned the same way: surfaces narrower than a cell (table
+//     aprons and legs, shelf boards).
 //  4. Each segment is refitted from all its pixels by weighted PCA (weights
-//     1 / sigma_i^2 along the region plane's normal, accumulated in the same
-//     pass; for interior cells, whose whole neighbourhood is one segment, from
-//     the cell's sums with the weight at the cell centroid, which is what
-//     makes the pass cheap). Segments with fewer than `min_pixels` pixels are
+//     1 / sigma_i^2 along the region plane's normal, applied per cell at the
+//     centroid of the cell's pixels of that segment, which is what makes the
+//     pass cheap). Segments with fewer than `min_pixels` pixels are
 //     dropped; neighbouring segments on one plane are merged
-//     (merge_coplanar_segments). The (s1, s2, rho) covariance is the inverse
+//     (merge_coplanar_segments; small segments' own uncertainty widens the
+//     test). The (s1, s2, rho) covariance is the inverse
 //     of the information sum_i J_i^T J_i / sigma_i^2 times
 //     covariance_inflation, plus a cluster-robust term over the cells
 //     (plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
-// synthetic 640 x 480 frames with full noise, recall 80 % (86 % within 3 m)
-// of the ground-truth planes with >= 2000 px, normal error median 0.11 deg,
-// offset error median 0.6 mm; covariance median NEES 2.6 (ideal 2.37) with
+// synthetic 640 x 480 frames with full noise, recall 85 % (94 % within 3 m)
+// of the ground-truth planes with >= 2000 px, normal error median 0.10 deg,
+// offset error median 1.0 mm; covariance median NEES 2.3 (ideal 2.37) with
 // covariance_inflation = 10 plus the cluster-robust term, but a heavy tail
-// from under-segmented planes (mean 21). Timing: see the benchmark.
+// from under-segmented planes (mean 23). Timing: see the benchmark.
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the

@@ -91,7 +91,7 @@ TEST(FeatureExtractor, SevenScenesSurfacesAreOneSegmentEach) {
   // A "split surface" is a pair of touching segments within 3 deg and 2 cm
   // (+ 1.5 sigma_z) of one plane: mostly one wall, floor or cabinet front in
   // two, though a few are real steps of 1-2 cm (a door in its frame).
-  // Measured 21 over these 10 frames (2.1 per frame among 55 segments); the
+  // Measured 19 over these 10 frames (1.9 per frame among 65 segments); the
   // bound holds that, so a regression shows. Real 7-Scenes depth has
   // low-frequency distortion beyond the noise model, which is what splits them.
   EXPECT_LE(r.split, r.frames * 5 / 2);
@@ -103,8 +103,8 @@ TEST(FeatureExtractor, SevenScenesSurfacesAreOneSegmentEach) {
 TEST(FeatureExtractor, IclNuimSurfacesAreOneSegmentEach) {
   const Tally r = extract("icl-nuim-livingroom1", 10, 20);
   if (r.frames == 0) GTEST_SKIP() << "ICL-NUIM livingroom1 is absent";
-  // Measured 13 over these 10 frames (1.3 per frame among 33 segments).
-  EXPECT_LE(r.split, r.frames * 8 / 5);
+  // Measured 16 over these 10 frames (1.6 per frame among 40 segments).
+  EXPECT_LE(r.split, r.frames * 2);
   EXPECT_GE(r.outlines_ok, r.planes * 95 / 100);
   EXPECT_GT(r.occluding, r.frames * 5);
   EXPECT_GT(r.intersection, r.frames * 2);

@@ -11,7 +11,8 @@
 // cv::ximgproc::FastLineDetector (2-D only, on the grey image, defaults) as a
 // peer with ratio_to_facet = its median / LineExtractor's, and
 // PlaneSegmenter + LineExtractor together, and the whole FeatureExtractor
-// (planes, outlines, lines: the bar of <= 10 ms).
+// (planes, outlines, lines: the bar of <= 10 ms). The outline stage alone:
+// OutlineBuilder on the same precomputed plane segmentations (bar <= 1.5 ms).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -27,6 +28,7 @@
 
 #include "core/features/extractor.h"
 #include "core/features/lines.h"
+#include "core/features/outline.h"
 #include "core/features/planes.h"
 #include "core/point_cloud.h"
 #include "core/recording.h"
@@ -103,12 +105,13 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
-void runFacet(benchmark::State& state, const Clouds& c, bool remember) {
+void runFacet(benchmark::State& state, const Clouds& c, bool remember,
+              const features::PlaneSegmenterOptions& po = {}) {
   if (c.clouds.empty()) {
     state.SkipWithError("no frames (FACET_DATA_DIR/7scenes-redkitchen-seq01 missing)");
     return;
   }
-  features::PlaneSegmenter seg(c.K);
+  features::PlaneSegmenter seg(c.K, po);
   features::PlaneSegmentation out;
   std::vector<double> ms;
   size_t i = 0, segments = 0;
@@ -127,6 +130,14 @@ void runFacet(benchmark::State& state, const Clouds& c, bool remember) {
 
 void BM_PlaneSegmenter_7Scenes(benchmark::State& state) { runFacet(state, sevenScenes(), true); }
 BENCHMARK(BM_PlaneSegmenter_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// With the fine pass (planes.fine_cell_size_px = 8, off by default).
+void BM_PlaneSegmenterFinePass_7Scenes(benchmark::State& state) {
+  features::PlaneSegmenterOptions o;
+  o.fine_cell_size_px = 8;
+  runFacet(state, sevenScenes(), false, o);
+}
+BENCHMARK(BM_PlaneSegmenterFinePass_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_PlaneSegmenter_Synthetic(benchmark::State& state) { runFacet(state, synthetic(), false); }
 BENCHMARK(BM_PlaneSegmenter_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
@@ -236,6 +247,43 @@ void BM_FastLineDetector_7Scenes(benchmark::State& state) {
   state.SetLabel(c.source);
 }
 BENCHMARK(BM_FastLineDetector_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// Segment outlines (boundary polygons, holes, triangulation lifted onto the
+// plane) of the precomputed segmentations. Counters: median_ms per frame,
+// segments, and vertices and triangles per frame.
+void runOutlines(benchmark::State& state, const Clouds& c) {
+  if (c.clouds.empty()) {
+    state.SkipWithError("no frames (FACET_DATA_DIR/7scenes-redkitchen-seq01 missing)");
+    return;
+  }
+  const std::vector<features::PlaneSegmentation>& planes = planesOf(c);
+  features::OutlineBuilder builder(c.K);
+  std::vector<features::SegmentOutline> out;
+  std::vector<double> ms;
+  size_t i = 0, segments = 0, vertices = 0, triangles = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % c.clouds.size();
+    const auto t0 = std::chrono::steady_clock::now();
+    builder.run(planes[k], &out);
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    segments += out.size();
+    for (const features::SegmentOutline& o : out)
+      vertices += o.vertices_camera_m.size(), triangles += o.triangles.size() / 3;
+    benchmark::DoNotOptimize(out.data());
+  }
+  const double n = double(std::max<size_t>(i, 1));
+  state.counters["median_ms"] = median(ms);
+  state.counters["segments"] = double(segments) / n;
+  state.counters["vertices"] = double(vertices) / n;
+  state.counters["triangles"] = double(triangles) / n;
+  state.SetLabel(c.source);
+}
+
+void BM_OutlineBuilder_7Scenes(benchmark::State& state) { runOutlines(state, sevenScenes()); }
+BENCHMARK(BM_OutlineBuilder_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_OutlineBuilder_Synthetic(benchmark::State& state) { runOutlines(state, synthetic()); }
+BENCHMARK(BM_OutlineBuilder_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The whole per-frame geometric extraction: planes, then lines.
 void runPlanesAndLines(benchmark::State& state, const Clouds& c) {

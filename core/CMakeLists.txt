@@ -45,6 +45,7 @@ add_library(facet_features
   features/lines.cpp
   features/lines_planes.cpp
   features/outline.cpp
+  features/outline_trace.cpp
   features/outline_triangulate.cpp
   features/extractor.cpp
   features/overlay.cpp

@@ -91,7 +91,7 @@ TEST(FeatureExtractor, SevenScenesSurfacesAreOneSegmentEach) {
   // A "split surface" is a pair of touching segments within 3 deg and 2 cm
   // (+ 1.5 sigma_z) of one plane: mostly one wall, floor or cabinet front in
   // two, though a few are real steps of 1-2 cm (a door in its frame).
-  // Measured 19 over these 10 frames (1.9 per frame among 65 segments); the
+  // Measured 15 over these 10 frames (1.5 per frame among 54 segments); the
   // bound holds that, so a regression shows. Real 7-Scenes depth has
   // low-frequency distortion beyond the noise model, which is what splits them.
   EXPECT_LE(r.split, r.frames * 5 / 2);
@@ -103,7 +103,7 @@ TEST(FeatureExtractor, SevenScenesSurfacesAreOneSegmentEach) {
 TEST(FeatureExtractor, IclNuimSurfacesAreOneSegmentEach) {
   const Tally r = extract("icl-nuim-livingroom1", 10, 20);
   if (r.frames == 0) GTEST_SKIP() << "ICL-NUIM livingroom1 is absent";
-  // Measured 16 over these 10 frames (1.6 per frame among 40 segments).
+  // Measured 11 over these 10 frames (1.1 per frame among 33 segments).
   EXPECT_LE(r.split, r.frames * 2);
   EXPECT_GE(r.outlines_ok, r.planes * 95 / 100);
   EXPECT_GT(r.occluding, r.frames * 5);

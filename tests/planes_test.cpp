@@ -57,12 +57,14 @@ TEST(DepthNoise, SigmaGrowsWithDepthSquaredAndCovarianceIsConsistent) {
   EXPECT_THROW(DepthNoiseOptions{-1}.Check(), std::invalid_argument);
 }
 
-TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
+// Scores a segmentation against the ground truth of 13 synthetic places
+// (prints the figures) and checks the bounds.
+void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_recall, double min_recall_near) {
   const World& w = world();
   SensorModel s;  // 640 x 480, full noise
   const RgbdCalibration calib = calibrationOf(s);
   const BackProjector bp(calib);
-  PlaneSegmenter seg(s.K);
+  PlaneSegmenter seg(s.K, options);
   OrganizedCloud cloud;
   PlaneSegmentation out;
 
@@ -241,14 +243,8 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
       "calibrates it\n",
       median(nees_normal), median(nees_rho), median(nees) / 2.37);
   ASSERT_GT(gt_total, 10);
-  // The bar is 95 %. Measured over 13 places: 85 % overall, 94 %
-  // within 3 m. The misses are mostly at 3-4.6 m, where sigma_z is 16-37 mm:
-  // door frames 2 cm proud of their wall and narrower than a cell, shelf
-  // boards and cabinet sides seen edge-on, parallel walls a few cm apart seen
-  // at grazing angles down a corridor, and door leaves seen edge-on. These
-  // bounds hold what is achieved, so a regression shows.
-  EXPECT_GE(recall, 0.83);
-  EXPECT_GE(double(detected_near) / std::max(gt_near, 1), 0.91);
+  EXPECT_GE(recall, min_recall);
+  EXPECT_GE(double(detected_near) / std::max(gt_near, 1), min_recall_near);
   EXPECT_LE(median(normal_err_deg), 1.0);
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
@@ -260,6 +256,25 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   EXPECT_LE(median(nees), 2.0 * 2.37);
   EXPECT_LE(trimmed_mean, 2.0 * 3);
   EXPECT_GT(nees_mean, 0.0);
+}
+
+// The bar is 95 %. Measured over 13 places with the defaults: 82 %
+// overall, 86 % within 3 m; with the fine pass (planes.fine_cell_size_px = 8,
+// off by default: it costs ~1 ms per 7-Scenes frame and splits more real
+// surfaces) 85 % and 94 %. The misses are mostly at 3-4.6 m, where sigma_z
+// is 16-37 mm: door frames 2 cm proud of their wall and narrower than a
+// cell, shelf boards and cabinet sides seen edge-on, parallel walls a few cm
+// apart seen at grazing angles down a corridor, and door leaves seen
+// edge-on; without the fine pass also table aprons and legs. The bounds hold
+// what is achieved, so a regression shows.
+TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
+  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.80, 0.84);
+}
+
+TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
+  PlaneSegmenterOptions o;
+  o.fine_cell_size_px = 8;
+  scoreAgainstGroundTruth(o, 0.83, 0.91);
 }
 
 TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {

@@ -1,16 +1,25 @@
 // Boundary polygons and a triangulated 3-D outline of each planar segment.
 //
-// Method, per segment (its bounding box only; buffers reused across frames):
-//  1. A padded binary mask of the segment's pixels in its bbox_px.
+// Method (buffers reused across frames; outline_trace.cpp, outline.cpp,
+// outline_triangulate.cpp):
+//  1. The frame's labels narrowed to bytes and padded by a pixel of "none"
+//     (one pass for all segments, in batches of 255: per-segment masks of
+//     the bounding boxes cost more, since the boxes of ragged segments
+//     overlap to ~1.7 frames of pixels).
 //  2. Crack following: boundaries run along pixel *edges*, so a ring's
 //     shoelace area is exactly its pixel count and a 1-px-wide segment keeps
-//     its area. One raster scan finds every loop: an untraced crack entering
-//     the segment starts a new component's outer loop, one leaving it a hole
-//     of the component whose boundary was crossed just before (as in Suzuki
+//     its area. One raster scan finds every loop of every segment, each at
+//     the top-left pixel of what it bounds (found 16 pixels at a time): a
+//     segment's pixel with none of its pixels left, up-left, up or up-right
+//     starts a new component's outer loop unless the crack on its left is
+//     traced already, a non-segment pixel with the segment left of and
+//     above it a hole of the component of that run of pixels (as in Suzuki
 //     & Abe's border following). Segment pixels are 8-connected (background
 //     4-connected). Where two diagonal pixels touch, the corner is moved
 //     1/32 px into the background on each of its two passes, so no ring
-//     touches itself or another.
+//     touches itself or another. Each loop is followed forwards and
+//     backwards at once (two independent chains of loads) by a branch-free
+//     table of states.
 //  3. The largest component (exact pixel count) keeps its outer loop and the
 //     holes of at least min_hole_px pixels (smaller ones are filled). Rings
 //     are simplified by greedy sleeve fitting within simplify_px (every
@@ -37,13 +46,17 @@
 // screen too, which makes their front face, (b - a) x (c - a), point towards
 // the camera (as PlaneSegment::n_camera does).
 //
-// Measured (tests/outline_test.cpp, Release, one thread, shared machine):
-// synthetic 640 x 480 frames, 11.6 segments, ~1.2 ms per frame; 3-D area
-// within 2.7 % (median 0.4 %) of the exact area of the pixels an outline
-// stands for. Real frames: ICL-NUIM livingroom 33 segments 0.6 ms; 7-Scenes
-// redkitchen 54 ragged segments 2.3 ms (the cost follows the boundary
-// length: crack following, simplification, crossing checks and ear clipping
-// take about a fifth each).
+// Measured (Release, one thread, shared 2-core machine): synthetic 640 x 480
+// frames (tests/outline_test.cpp), 13 segments, ~0.9 ms per frame; 3-D area
+// within 2.7 % (median 0.3 %) of the exact area of the pixels an outline
+// stands for. Real frames, median per frame: 7-Scenes redkitchen, 66
+// ragged segments, 2.6 ms (bench/features_bench BM_OutlineBuilder_7Scenes;
+// 3.1-3.4 ms before the single-pass trace, same results); ICL-NUIM
+// livingroom, 40 segments, 0.6 ms (0.9 ms before). Area error on those:
+// |error| median 0.75 %, max 6 % (7-Scenes), 0.7 %, max 3.6 % (ICL). The
+// cost follows the boundary length: on 7-Scenes crack following is ~30 %,
+// simplification ~20 %, ear clipping ~20 %, crossing checks ~17 %, label
+// narrowing ~6 %. The 1.5 ms aim for 7-Scenes is not met.
 #pragma once
 
 #include <Eigen/Core>
@@ -89,52 +102,76 @@ class OutlineBuilder {
   explicit OutlineBuilder(const PinholeIntrinsics& K, const OutlineOptions& options = {});
   // One outline per segment of `seg`, in segment order; `out` is reused (its
   // vectors keep their capacity). seg.labels must be CV_32SC1 of K's size
-  // (std::invalid_argument otherwise) unless there are no segments. Each
-  // segment's bbox_px is trusted when it holds exactly pixel_count pixels of
-  // the segment, otherwise the whole image is searched for that segment.
+  // (std::invalid_argument otherwise) unless there are no segments. The
+  // whole image is searched for every segment (bbox_px and pixel_count are
+  // not used).
   void run(const PlaneSegmentation& seg, std::vector<SegmentOutline>* out);
 
   const OutlineOptions& options() const { return opt_; }
 
  private:
+  // Ring vertices are image pixel corners (u + 0.5, v + 0.5) times this, so
+  // that a corner where two diagonal pixels touch can be moved 1 / kScale px
+  // into the background on each of its two passes (ear clipping of rings that
+  // touch is fragile) while every coordinate stays an integer.
+  static constexpr int kScale = 32;
+  using Label = uint8_t;  // of the padded label image
+  static constexpr Label kNone = 0xff;
+  static constexpr int kBatch = 0xff;  // segments per pass (labels 0 .. kBatch - 1)
   struct Loop {
     int first = 0, count = 0;  // into loop_pts_
     int64_t area2 = 0;         // twice the shoelace sum (v down): < 0 outer, > 0 hole
-    int component = 0;
+    int component = 0;         // into components_
     bool hole = false;
+  };
+  struct Component {
+    int segment = 0;  // of the batch
+    int64_t pixels = 0;
+  };
+  struct SegmentLoops {            // per segment of the batch
+    int components = 0, best = 0;  // best: its largest component
+    int first = 0, count = 0;      // into chosen_: the loops to outline
   };
   struct RingRef {  // a chosen loop; keep_ says which of its vertices the simplification keeps
     int first = 0, count = 0;
   };
   struct Edge {  // of a simplified ring, from its vertex i0 to i1 (loop indices; i1 may be count, i.e. 0)
+    Eigen::Vector2i a, b;
     int ring = 0, i0 = 0, i1 = 0;
-    Eigen::Vector2i a, b, lo, hi;  // ends and bounding box
-    bool split = false;
+  };
+  struct Box {  // an edge's bounding box
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   };
   struct Node {  // of the ring being triangulated; y points up, so counter-clockwise is positive
-    double x = 0, y = 0;
+    int x = 0, y = 0;
     uint32_t index = 0;  // into vertices_camera_m
     int prev = 0, next = 0;
+    int64_t turn = 0;  // orient(prev, this, next), kept current by earClip()
     bool reflex = false;
     bool shared = false;  // a bridge's end: another node has the same position
     bool live = true;     // not cut off yet
   };
-  // Buckets of items over a uniform grid of cells (compressed rows).
+  struct Blocker {  // a vertex that may block an ear, as binned in grid_
+    int x = 0, y = 0, node = 0;
+  };
+  // Buckets of items over a uniform grid of square cells (compressed rows),
+  // 2^shift lattice units wide (outline_grid.h).
   struct Grid {
-    double x0 = 0, y0 = 0, inv_cell = 1;
-    int nx = 1, ny = 1;
+    int x0 = 0, y0 = 0, shift = 0, nx = 1, ny = 1;
     std::vector<int> start, fill, items;
-    void reset(double x_min, double y_min, double x_max, double y_max, double cell);
-    int cellX(double x) const;
-    int cellY(double y) const;
+    void reset(int x_min, int y_min, int x_max, int y_max, double cell);
+    int cellX(int x) const { return (x - x0) >> shift; }  // x within the grid
+    int cellY(int y) const { return (y - y0) >> shift; }
     template <class CellRange>
     void build(int n, const CellRange& range);  // range(i, &cx0, &cx1, &cy0, &cy1)
   };
 
-  void buildOne(const PlaneSegmentation& seg, int s, SegmentOutline* o);
-  void fillMask(const cv::Mat& labels, int s, int u0, int v0, int u1, int v1);
-  void traceLoops();
-  int traceLoop(int x, int y, int heading, bool hole, int component);
+  void buildOne(const PlaneSegmentation& seg, int s, int local, SegmentOutline* o);
+  void fillLabels(const cv::Mat& labels, int base, int n);
+  void traceLoops(int segments);
+  struct TraceState;
+  static int runStart(const Label* row, int x);
+  int traceLoop(const TraceState* states, Label t, int x, int y, int heading, bool hole, int component);
   int64_t keptArea2(int first, int count) const;
   void simplifyRing(int first, int count);
   void simplifySleeve(int first, int count, double tol);
@@ -142,7 +179,7 @@ class OutlineBuilder {
   void fixCrossings();
   bool insideRing(const RingRef& r, const Eigen::Vector2i& p) const;
   void dropStrayHoles();
-  double orient(int a, int b, int c) const;
+  int64_t orient(int a, int b, int c) const;
   bool locallyInside(int a, const Node& p) const;
   int addRing(const std::vector<Eigen::Vector2i>& ring, uint32_t first_index);
   void triangulate(SegmentOutline* o);
@@ -152,23 +189,31 @@ class OutlineBuilder {
 
   PinholeIntrinsics K_;
   OutlineOptions opt_;
-  // Padded mask of the current segment's bbox (255 segment, 0 not), and per
-  // pixel the id of the loop through the crack on its left; ids from
-  // loop_base_ on are the current segment's loops_, so it is never cleared.
-  int mask_w_ = 0, mask_h_ = 0, mask_u0_ = 0, mask_v0_ = 0;
-  std::vector<uint8_t> mask_;
-  std::vector<uint32_t> crack_loop_;
+  // The frame's labels (of the batch) padded by a pixel of kNone, and per
+  // pixel the ids of the loops through the crack on its left, going south
+  // ([2 k]) and north ([2 k + 1]); ids from loop_base_ on are this batch's
+  // loops_, so it is never cleared.
+  int lab_w_ = 0, lab_h_ = 0, scratch_slot_ = 0;
+  std::vector<Label> lab_;
+  std::vector<uint32_t> crack_;
   uint32_t next_loop_id_ = 1, loop_base_ = 1;
   std::vector<Loop> loops_;
   std::vector<Eigen::Vector2i> loop_pts_;  // vertices of all loops (the first pts_used_), 32 x image corners
+  std::vector<Eigen::Vector2i> back_pts_;  // traceLoop()'s reverse walk
   int pts_used_ = 0;
-  std::vector<int64_t> component_area_;  // pixels of each component
-  std::vector<RingRef> ring_refs_;       // outer, then kept holes
-  std::vector<uint8_t> keep_, stray_;    // keep_ is parallel to loop_pts_
-  std::vector<Edge> edges_;
+  std::vector<Component> components_;
+  std::vector<SegmentLoops> seg_loops_;
+  std::vector<int> chosen_;                  // loops to outline, grouped by segment
+  std::vector<RingRef> ring_refs_;           // outer, then kept holes
+  std::vector<uint8_t> keep_, stray_;        // keep_ is parallel to loop_pts_
+  std::vector<Eigen::Vector2d> sleeve_pts_;  // the ring being simplified
+  std::vector<Edge> edges_, exact_edges_;    // fixCrossings(): simplified edges first, then exact ones
+  std::vector<Box> boxes_;
+  std::vector<uint8_t> split_;
   std::vector<std::vector<Eigen::Vector2i>> rings_;  // the simplified rings
   std::vector<Node> nodes_;
-  std::vector<int> hole_start_, blockers_;
+  std::vector<int> hole_start_;
+  std::vector<Blocker> blockers_, binned_;  // binned_: blockers_ in grid_'s item order
   Grid grid_;
 };
 

@@ -43,9 +43,10 @@ void PlaneSegmenter::fineCells(const OrganizedCloud& cloud, PlaneSegmentation* o
   const int fine_w = fine_.nx * F, fine_h = fine_.ny * F;
   for (int cy = 0; any_small && cy < coarse_.ny; ++cy)
     for (int cx = 0; cx < coarse_.nx; ++cx) {
-      const int* cand = &cell_candidates_[10 * (size_t(cy) * coarse_.nx + cx)];
-      bool small = false;
-      for (int i = 1; i <= cand[0]; ++i) small = small || seg_small_[size_t(cand[i])];
+      const size_t c = size_t(cy) * coarse_.nx + cx;
+      const int* cand = &cell_candidates_[10 * c];
+      bool small = false;  // a small candidate took pixels here
+      for (int i = 1; i <= cand[0]; ++i) small = small || (seg_small_[size_t(cand[i])] && (cell_used_[c] >> (i - 1) & 1));
       if (!small) continue;
       const int u_end = std::min(cx * C + C, fine_w), v_end = std::min(cy * C + C, fine_h);
       for (int v = cy * C; v < v_end; ++v) {

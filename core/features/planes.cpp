@@ -72,6 +72,7 @@ void PlaneSegmenter::resize(int width, int height) {
   cell_interior_.assign(coarse_.sums.size(), 0);
   cell_aux_.assign(coarse_.sums.size(), Sums{});
   cell_inliers_.assign(coarse_.sums.size(), Sums{});
+  cell_used_.assign(coarse_.sums.size(), 0);
   seg_origin_.reserve(cells), seg_weighted_.reserve(cells), seg_fit_.reserve(cells),
       seg_remap_.reserve(cells);
   pixel_planes_.reserve(cells);
@@ -403,6 +404,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       const size_t c = size_t(cy) * coarse_.nx + cx;
       const int* cand = &cell_candidates_[10 * c];
       const int n_cand = cand[0];
+      cell_used_[c] = 0;
       if (n_cand == 0) {
         for (int v = v_begin; v < v_end; ++v) {
           std::fill_n(out->labels.ptr<int32_t>(v) + u_begin, u_end - u_begin, -1);
@@ -426,6 +428,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           const float nx = float(f.nx), ny = float(f.ny), nz = float(f.nz), rho = float(f.rho);
           const float a = float(f.a), b = float(f.b), k2f = float(k2), floor2f = float(floor2);
           const int32_t s = cand[1];
+          cell_used_[c] = 1;  // (slot bits: see plane_fine.cpp) nearly always true for an interior cell
           for (int v = v_begin; v < v_end; ++v) {
             int32_t* lab = out->labels.ptr<int32_t>(v) + u_begin;
             const float* p = cloud.at(u_begin, v);
@@ -464,6 +467,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
               addFine(u, v, p);
           }
         }
+        cell_used_[c] = aux.n > 0;
         continue;
       }
       // Several candidates: plain sums per candidate in this cell, weighted
@@ -530,13 +534,16 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           bv0[best] = std::min(bv0[best], v), bv1[best] = v;
         }
       }
+      uint16_t used = 0;
       for (int i = 0; i < n_cand; ++i) {
         if (acc[i].n <= 0) continue;
+        used |= uint16_t(1u << i);
         addWeighted(acc[i], cand[1 + i]);
         Weighted& a = seg_weighted_[size_t(cand[1 + i])];
         a.u0 = std::min(a.u0, bu0[i]), a.u1 = std::max(a.u1, bu1[i]);
         a.v0 = std::min(a.v0, bv0[i]), a.v1 = std::max(a.v1, bv1[i]);
       }
+      cell_used_[c] = used;
     }
   // Single-candidate cells: the inliers' sums (interior: cell sums minus the
   // rejected) with the weight at their centroid.

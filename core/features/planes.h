@@ -27,10 +27,10 @@
 //     along the normal); against a plane parallel to it, the region the
 //     pixel's cell grew into keeps it unless the other is nearer by
 //     `own_region_bonus` sigma^2. This recovers boundary and non-planar cells.
-//  3b. Fine pass (plane_fine.cpp): the pixels no segment took (and those of
-//     segments too small to keep) are tiled again with 8 px cells and grown,
-//     merged and assigned the same way: surfaces narrower than a cell (table
-//     aprons and legs, shelf boards).
+//  3b. Optional fine pass (plane_fine.cpp, fine_cell_size_px): the pixels no
+//     segment took (and those of segments too small to keep) are tiled
+//     again with 8 px cells and grown, merged and assigned the same way:
+//     surfaces narrower than a cell (table aprons and legs, shelf boards).
 //  4. Each segment is refitted from all its pixels by weighted PCA (weights
 //     1 / sigma_i^2 along the region plane's normal, applied per cell at the
 //     centroid of the cell's pixels of that segment, which is what makes the
@@ -43,11 +43,12 @@
 //     (plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
-// synthetic 640 x 480 frames with full noise, recall 85 % (94 % within 3 m)
-// of the ground-truth planes with >= 2000 px, normal error median 0.10 deg,
-// offset error median 1.0 mm; covariance median NEES 2.3 (ideal 2.37) with
-// covariance_inflation = 10 plus the cluster-robust term, but a heavy tail
-// from under-segmented planes (mean 23). Timing: see the benchmark.
+// synthetic 640 x 480 frames with full noise, recall 82 % (86 % within 3 m;
+// with the fine pass 85 % and 94 %) of the ground-truth planes with >= 2000
+// px, normal error median 0.08 deg, offset error median 0.4 mm; covariance
+// median NEES 2.3 (ideal 2.37) with covariance_inflation = 10 plus the
+// cluster-robust term, but a heavy tail from under-segmented planes (mean
+// 23). Timing: see the benchmark (the fine pass costs ~1 ms on 7-Scenes).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the
@@ -110,10 +111,6 @@ struct PlaneSegmenterOptions {
   // (see refinePixels()); 0: always the nearest candidate plane.
   double own_region_bonus = 2.0;
   int min_pixels = 500;  // smaller segments are dropped
-  // Second pass over the pixels no segment took, with cells of this size and
-  // at least fine_min_valid_fraction of them unclaimed and valid: surfaces
-  // narrower than a cell (table aprons and legs, shelf boards, door leaves
-  // seen edge-on). 0: off.
   // Region split (plane_split.cpp): regions of at least split_min_cells cells
   // are refitted robustly over their cells' means; connected groups of at
   // least split_min_part_cells cells off the plane by more than their noise
@@ -125,7 +122,13 @@ struct PlaneSegmenterOptions {
   // ... and only where the cell means jump across the part's border by at
   // least this share of its offset (a step; a real sensor's warp is gradual).
   double split_step_fraction = 0.5;
-  int fine_cell_size_px = 8;
+  // Second pass over the pixels no segment took, with cells of this size and
+  // at least fine_min_valid_fraction of them unclaimed and valid: surfaces
+  // narrower than a cell (table aprons and legs, shelf boards, door leaves
+  // seen edge-on). 0: off (the default: on 7-Scenes it costs ~1 ms a frame
+  // and splits more real surfaces, 19 vs 15 in 10 frames; on synthetic
+  // frames it lifts recall from 82 to 85 %, see tests/planes_test.cpp).
+  int fine_cell_size_px = 0;
   double fine_min_valid_fraction = 0.5;
   // The (s1, s2, rho) covariance is the inverse information of independent
   // points times this (1 is the textbook value), plus the cluster-robust term
@@ -275,6 +278,7 @@ class PlaneSegmenter {
   std::vector<Sums> cell_aux_;          // single-candidate cells: rejected (interior) or accepted pixels
   std::vector<int> cell_candidates_;    // per cell: count, then up to 9 segment ids
   std::vector<Sums> cell_inliers_;      // single-candidate cells: their inliers' sums
+  std::vector<uint16_t> cell_used_;     // bit i: candidate i + 1 took pixels of this cell
   // Per output segment candidate, pass accumulators.
   std::vector<int> seg_origin_;  // kept segment -> candidate index
   struct Weighted {

@@ -7,7 +7,6 @@
 // cell -- grown and merged with the same tests, and their pixels assigned as
 // in refinePixels(). See planes.h.
 #include <algorithm>
-#include <climits>
 #include <cmath>
 #include <cstdint>
 
@@ -58,15 +57,8 @@ void PlaneSegmenter::fineCells(const OrganizedCloud& cloud, PlaneSegmentation* o
       }
     }
   const double min_valid = opt_.fine_min_valid_fraction * F * F;
-  for (size_t c = 0; c < fine_.sums.size(); ++c) {
-    const Sums& s = fine_.sums[c];
-    if (s.n < min_valid) continue;
-    const Fit f = fitPlane(s, false, ray_noise2_);
-    fine_.fit[c] = f;
-    if (!f.ok) continue;
-    const double sigma = sigmaAlong(f.centroid, f.n);
-    fine_.planar[c] = f.rms <= opt_.cell_residual_sigmas * sigma + opt_.cell_residual_floor_m;
-  }
+  for (size_t c = 0; c < fine_.sums.size(); ++c)
+    if (fine_.sums[c].n >= min_valid) fitCell(fine_, c);
 }
 
 void PlaneSegmenter::finePass(const OrganizedCloud& cloud, PlaneSegmentation* out) {
@@ -78,8 +70,6 @@ void PlaneSegmenter::finePass(const OrganizedCloud& cloud, PlaneSegmentation* ou
   // Fine regions that could reach min_pixels become candidate segments.
   const int first_segment = int(seg_fit_.size());
   region_segment_.resize(region_parent_.size(), -1);
-  const double c = noise_.sigmaZ(1.0);
-  const double lu = noise_.options().pixel_sigma_px / K_.fx, lv = noise_.options().pixel_sigma_px / K_.fy;
   for (size_t r = first_region; r < region_parent_.size(); ++r) {
     region_segment_[r] = -1;
     if (findRoot(int(r)) != int(r) || region_sums_[r].n < 0.5 * opt_.min_pixels) continue;
@@ -88,16 +78,14 @@ void PlaneSegmenter::finePass(const OrganizedCloud& cloud, PlaneSegmentation* ou
     Weighted w;
     w.u0 = width_, w.v0 = height_, w.u1 = -1, w.v1 = -1;
     seg_weighted_.push_back(w);
-    const Eigen::Vector3d& n = region_fit_[r].n;
-    pixel_planes_.push_back({n.x(), n.y(), n.z(), region_fit_[r].rho, c * c,
-                             lu * lu * n.x() * n.x() + lv * lv * n.y() * n.y()});
+    pixel_planes_.push_back(pixelPlane(region_fit_[r]));
   }
   std::fill(coarse_fine_segments_.begin(), coarse_fine_segments_.end(), 0);
   if (int(seg_fit_.size()) == first_segment) return;
-  finePixels(cloud, first_segment, out);
+  finePixels(cloud, out);
 }
 
-void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, int first_segment, PlaneSegmentation* out) {
+void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
   const int F = fine_.size_px, C = opt_.cell_size_px;
   // Per fine cell: the new segments of its 3 x 3 neighbourhood; and each new
   // segment listed in the coarse cells around it (for mergeCoplanar()).
@@ -134,9 +122,8 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, int first_segment, 
       const int* cand = &fine_candidates_[10 * fc];
       const int n_cand = cand[0];
       if (n_cand == 0 || fine_.sums[fc].n <= 0) continue;  // nothing unclaimed here
-      Sums acc[9];
-      int bu0[9], bu1[9], bv0[9], bv1[9];
-      for (int i = 0; i < n_cand; ++i) bu0[i] = bv0[i] = INT32_MAX, bu1[i] = bv1[i] = -1;
+      CandidateSums acc;
+      acc.reset(n_cand);
       for (int v = cy * F; v < cy * F + F; ++v) {
         int32_t* lab = out->labels.ptr<int32_t>(v);
         const float* p = cloud.at(cx * F, v);
@@ -154,20 +141,11 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, int first_segment, 
           }
           if (best < 0) continue;
           lab[u] = cand[1 + best];
-          acc[best].add(p);
-          bu0[best] = std::min(bu0[best], u), bu1[best] = std::max(bu1[best], u);
-          bv0[best] = std::min(bv0[best], v), bv1[best] = v;
+          acc.add(best, u, v, p);
         }
       }
-      for (int i = 0; i < n_cand; ++i) {
-        if (acc[i].n <= 0) continue;
-        addWeighted(acc[i], cand[1 + i]);
-        Weighted& a = seg_weighted_[size_t(cand[1 + i])];
-        a.u0 = std::min(a.u0, bu0[i]), a.u1 = std::max(a.u1, bu1[i]);
-        a.v0 = std::min(a.v0, bv0[i]), a.v1 = std::max(a.v1, bv1[i]);
-      }
+      flushCandidates(acc, cand);
     }
-  (void)first_segment;
 }
 
 }  // namespace facet::features

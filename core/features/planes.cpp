@@ -206,15 +206,38 @@ void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
       coarse_.sums[c] = s;
       coarse_.region[c] = -1;
       coarse_.planar[c] = 0;
-      if (s.n < min_valid) continue;
-      const Fit f = fitPlane(s, false, ray_noise2_);
-      coarse_.fit[c] = f;
-      if (!f.ok) continue;
-      // Planar when the spread along the normal is what the sensor noise at
-      // this depth and incidence explains.
-      const double sigma = sigmaAlong(f.centroid, f.n);
-      coarse_.planar[c] = f.rms <= opt_.cell_residual_sigmas * sigma + opt_.cell_residual_floor_m;
+      if (s.n >= min_valid) fitCell(coarse_, c);
     }
+}
+
+void PlaneSegmenter::fitCell(CellGrid& g, size_t c) {
+  const Fit f = fitPlane(g.sums[c], false, ray_noise2_);
+  g.fit[c] = f;
+  // Planar when the spread along the normal is what the sensor noise at
+  // this depth and incidence explains.
+  g.planar[c] = f.ok && f.rms <= opt_.cell_residual_sigmas * sigmaAlong(f.centroid, f.n) + opt_.cell_residual_floor_m;
+}
+
+PlaneSegmenter::PixelPlane PlaneSegmenter::pixelPlane(const Fit& fit) const {
+  // var along n at p = z^2 (a (n.p)^2 + b): DepthNoiseModel::varianceAlong in closed form.
+  const double c = noise_.sigmaZ(1.0);
+  const double lu = noise_.options().pixel_sigma_px / K_.fx, lv = noise_.options().pixel_sigma_px / K_.fy;
+  const Eigen::Vector3d& n = fit.n;
+  return {n.x(), n.y(), n.z(), fit.rho, c * c, lu * lu * n.x() * n.x() + lv * lv * n.y() * n.y()};
+}
+
+void PlaneSegmenter::CandidateSums::reset(int n) {
+  for (int i = 0; i < n; ++i) sums[i] = Sums{}, u0[i] = v0[i] = INT32_MAX, u1[i] = v1[i] = -1;
+}
+
+void PlaneSegmenter::flushCandidates(const CandidateSums& acc, const int* cand) {
+  for (int i = 0; i < cand[0]; ++i) {
+    if (acc.sums[i].n <= 0) continue;
+    addWeighted(acc.sums[i], cand[1 + i]);
+    Weighted& a = seg_weighted_[size_t(cand[1 + i])];
+    a.u0 = std::min(a.u0, acc.u0[i]), a.u1 = std::max(a.u1, acc.u1[i]);
+    a.v0 = std::min(a.v0, acc.v0[i]), a.v1 = std::max(a.v1, acc.v1[i]);
+  }
 }
 
 void PlaneSegmenter::growRegions(CellGrid& g) {
@@ -347,16 +370,8 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
     }
   seg_weighted_.assign(seg_fit_.size(), Weighted{});
   for (auto& w : seg_weighted_) w.u0 = width_, w.v0 = height_, w.u1 = -1, w.v1 = -1;
-  // Per-candidate noise terms: var along n at p = z^2 (A (n.p)^2 + B), the
-  // closed form of DepthNoiseModel::varianceAlong without the division.
   pixel_planes_.resize(seg_fit_.size());
-  const double c = noise_.sigmaZ(1.0);
-  const double lu = noise_.options().pixel_sigma_px / K_.fx, lv = noise_.options().pixel_sigma_px / K_.fy;
-  for (size_t s = 0; s < seg_fit_.size(); ++s) {
-    const Eigen::Vector3d& n = seg_fit_[s].n;
-    pixel_planes_[s] = {n.x(),           n.y(), n.z(),
-                        seg_fit_[s].rho, c * c, lu * lu * n.x() * n.x() + lv * lv * n.y() * n.y()};
-  }
+  for (size_t s = 0; s < seg_fit_.size(); ++s) pixel_planes_[s] = pixelPlane(seg_fit_[s]);
   // Per cell: the distinct segments of its 3x3 cell neighbourhood (<= 9).
   for (int cy = 0; cy < coarse_.ny; ++cy)
     for (int cx = 0; cx < coarse_.nx; ++cx) {
@@ -475,9 +490,8 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       // single-candidate cells (one plane's pixels within a cell are at
       // nearly one depth; a per-pixel weight measured no better and cost a
       // division and ten products per pixel).
-      Sums acc[9];
-      int bu0[9], bu1[9], bv0[9], bv1[9];
-      for (int i = 0; i < n_cand; ++i) bu0[i] = bv0[i] = INT32_MAX, bu1[i] = bv1[i] = -1;
+      CandidateSums acc;
+      acc.reset(n_cand);
       // A cell grown into a region favours that region over planes parallel
       // to it (within twice merge_angle_deg): at range two parallel planes a
       // picture's depth apart are within one pixel's noise of each other,
@@ -529,20 +543,12 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
             continue;
           }
           lab[u] = cand[1 + best];
-          acc[best].add(p);
-          bu0[best] = std::min(bu0[best], u), bu1[best] = std::max(bu1[best], u);
-          bv0[best] = std::min(bv0[best], v), bv1[best] = v;
+          acc.add(best, u, v, p);
         }
       }
+      flushCandidates(acc, cand);
       uint16_t used = 0;
-      for (int i = 0; i < n_cand; ++i) {
-        if (acc[i].n <= 0) continue;
-        used |= uint16_t(1u << i);
-        addWeighted(acc[i], cand[1 + i]);
-        Weighted& a = seg_weighted_[size_t(cand[1 + i])];
-        a.u0 = std::min(a.u0, bu0[i]), a.u1 = std::max(a.u1, bu1[i]);
-        a.v0 = std::min(a.v0, bv0[i]), a.v1 = std::max(a.v1, bv1[i]);
-      }
+      for (int i = 0; i < n_cand; ++i) used |= uint16_t(acc.sums[i].n > 0 ? 1u << i : 0u);
       cell_used_[c] = used;
     }
   // Single-candidate cells: the inliers' sums (interior: cell sums minus the

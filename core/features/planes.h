@@ -56,6 +56,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <Eigen/StdVector>
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -234,7 +235,8 @@ class PlaneSegmenter {
   void addWeighted(const Sums& points, int segment);  // into seg_weighted_[segment]
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
-  void finePixels(const OrganizedCloud& cloud, int first_segment, PlaneSegmentation* out);
+  void finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void fitCell(CellGrid& grid, size_t cell);  // its plane and whether it is planar
   void finalFit(PlaneSegmentation* out);
   void clusterCovariance(PlaneSegmentation* out);
   void fitSegment(int s, PlaneSegment* seg);
@@ -301,6 +303,19 @@ class PlaneSegmenter {
     double nx, ny, nz, rho, a, b;
   };
   std::vector<PixelPlane> pixel_planes_;
+  PixelPlane pixelPlane(const Fit& fit) const;
+  // One cell's pixels per candidate (at most 9): plain sums and the
+  // bounding box, added to seg_weighted_ by flushCandidates() at the cell's end.
+  struct CandidateSums {
+    Sums sums[9];
+    int u0[9], v0[9], u1[9], v1[9];
+    void reset(int n);
+    void add(int i, int u, int v, const float* p) {
+      sums[i].add(p);
+      u0[i] = std::min(u0[i], u), u1[i] = std::max(u1[i], u), v0[i] = std::min(v0[i], v), v1[i] = std::max(v1[i], v);
+    }
+  };
+  void flushCandidates(const CandidateSums& acc, const int* cand);  // cand: count, then segment ids
   std::vector<int> seg_remap_;
 };
 

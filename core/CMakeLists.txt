@@ -40,6 +40,7 @@ add_library(facet_features
   features/depth_noise.cpp
   features/planes.cpp
   features/plane_fit.cpp
+  features/plane_refine.cpp
   features/plane_fine.cpp
   features/plane_split.cpp
   features/lines.cpp

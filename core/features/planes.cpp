@@ -194,20 +194,27 @@ void PlaneSegmenter::computeCellColours(const cv::Mat& color_bgr) {
 void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
   const int C = opt_.cell_size_px;
   const double min_valid = opt_.min_cell_valid_fraction * C * C;
-  for (int cy = 0; cy < coarse_.ny; ++cy)
-    for (int cx = 0; cx < coarse_.nx; ++cx) {
-      const size_t c = size_t(cy) * coarse_.nx + cx;
-      Sums s;
-      for (int v = cy * C; v < (cy + 1) * C; ++v) {
-        const float* p = cloud.at(cx * C, v);
+  for (int cy = 0; cy < coarse_.ny; ++cy) {
+    // Row by row through a row of cells, so the cloud streams in memory order.
+    Sums* row = &coarse_.sums[size_t(cy) * coarse_.nx];
+    std::fill_n(row, coarse_.nx, Sums{});
+    for (int v = cy * C; v < (cy + 1) * C; ++v) {
+      const float* p = cloud.at(0, v);
+      for (int cx = 0; cx < coarse_.nx; ++cx) {
+        Sums s = row[cx];
         for (int i = 0; i < C; ++i, p += 3)
           if (p[2] == p[2]) s.add(p);  // NaN marks invalid
+        row[cx] = s;
       }
-      coarse_.sums[c] = s;
+    }
+    for (int cx = 0; cx < coarse_.nx; ++cx) {
+      const size_t c = size_t(cy) * coarse_.nx + cx;
+      const Sums& s = coarse_.sums[c];
       coarse_.region[c] = -1;
       coarse_.planar[c] = 0;
       if (s.n >= min_valid) fitCell(coarse_, c);
     }
+  }
 }
 
 void PlaneSegmenter::fitCell(CellGrid& g, size_t c) {
@@ -357,223 +364,6 @@ void PlaneSegmenter::addWeighted(const Sums& in, int s) {
   // sum z^3 to second order about the mean: N zm^3 + 3 zm sum (z - zm)^2
   a.z3 += in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0);
   a.count += int(in.n);
-}
-
-void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
-  // Root regions -> candidate segments.
-  region_segment_.assign(region_parent_.size(), -1);
-  seg_fit_.clear();
-  for (size_t r = 0; r < region_parent_.size(); ++r)
-    if (findRoot(int(r)) == int(r)) {
-      region_segment_[r] = int(seg_fit_.size());
-      seg_fit_.push_back(region_fit_[r]);
-    }
-  seg_weighted_.assign(seg_fit_.size(), Weighted{});
-  for (auto& w : seg_weighted_) w.u0 = width_, w.v0 = height_, w.u1 = -1, w.v1 = -1;
-  pixel_planes_.resize(seg_fit_.size());
-  for (size_t s = 0; s < seg_fit_.size(); ++s) pixel_planes_[s] = pixelPlane(seg_fit_[s]);
-  // Per cell: the distinct segments of its 3x3 cell neighbourhood (<= 9).
-  for (int cy = 0; cy < coarse_.ny; ++cy)
-    for (int cx = 0; cx < coarse_.nx; ++cx) {
-      int* cand = &cell_candidates_[10 * (size_t(cy) * coarse_.nx + cx)];
-      int count = 0;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = cx + dx, y = cy + dy;
-          if (x < 0 || y < 0 || x >= coarse_.nx || y >= coarse_.ny) continue;
-          const int r = coarse_.region[size_t(y) * coarse_.nx + x];
-          if (r < 0) continue;
-          const int s = region_segment_[size_t(findRoot(r))];
-          if (std::find(cand + 1, cand + 1 + count, s) == cand + 1 + count) cand[1 + count++] = s;
-        }
-      cand[0] = count;
-      // Interior: the cell and its whole neighbourhood are one segment and
-      // the cell holds no pixels beyond the grid. Its inliers' moments then
-      // come from the cell's sums (weighted at the cell's centroid) instead
-      // of per pixel; only the few rejected pixels are summed individually.
-      const size_t c = size_t(cy) * coarse_.nx + cx;
-      const bool edge = (cx + 1 == coarse_.nx && width_ % opt_.cell_size_px) ||
-                        (cy + 1 == coarse_.ny && height_ % opt_.cell_size_px);
-      cell_interior_[c] = !edge && count == 1 && coarse_.region[c] >= 0 &&
-                          region_segment_[size_t(findRoot(coarse_.region[c]))] == cand[1];
-      cell_aux_[c] = Sums{};
-    }
-  const int C = opt_.cell_size_px;
-  const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
-  const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
-  const double cos_parallel = std::cos(2 * opt_.merge_angle_deg * kDegToRad);
-  // The pixels no candidate takes are summed per fine cell on the way, for
-  // the fine pass (plane_fine.cpp), which then needs no pixel scan of its own.
-  const bool fine = fine_.nx > 0 && fine_.ny > 0;
-  const int F = std::max(fine_.size_px, 1), fine_w = fine_.nx * F, fine_h = fine_.ny * F;
-  if (fine) std::fill(fine_.sums.begin(), fine_.sums.end(), Sums{});
-  auto addFine = [&](int u, int v, const float* p) {
-    if (u < fine_w && v < fine_h) fine_.sums[size_t(v / F) * fine_.nx + u / F].add(p);
-  };
-  // Cell by cell (the last column / row of cells also takes the pixels beyond
-  // the grid), so each cell's candidate list is looked up once.
-  for (int cy = 0; cy < coarse_.ny; ++cy)
-    for (int cx = 0; cx < coarse_.nx; ++cx) {
-      const int u_begin = cx * C, u_end = cx + 1 == coarse_.nx ? width_ : u_begin + C;
-      const int v_begin = cy * C, v_end = cy + 1 == coarse_.ny ? height_ : v_begin + C;
-      const size_t c = size_t(cy) * coarse_.nx + cx;
-      const int* cand = &cell_candidates_[10 * c];
-      const int n_cand = cand[0];
-      cell_used_[c] = 0;
-      if (n_cand == 0) {
-        for (int v = v_begin; v < v_end; ++v) {
-          std::fill_n(out->labels.ptr<int32_t>(v) + u_begin, u_end - u_begin, -1);
-          if (!fine) continue;
-          const float* p = cloud.at(u_begin, v);
-          for (int u = u_begin; u < u_end; ++u, p += 3)
-            if (p[2] == p[2]) addFine(u, v, p);
-        }
-        continue;
-      }
-      if (n_cand == 1) {
-        // One candidate: plain sums per cell, weighted at the end (see below).
-        // Interior cells sum the few rejected pixels, the others the accepted.
-        const bool interior = cell_interior_[c];
-        const PixelPlane& f = pixel_planes_[size_t(cand[1])];
-        Sums& aux = cell_aux_[c];
-        if (interior) {
-          // Most pixels of the image: a branch-free test the compiler
-          // vectorises (float is ample for a distance of a few sigma), then
-          // the few rejected valid pixels are summed.
-          const float nx = float(f.nx), ny = float(f.ny), nz = float(f.nz), rho = float(f.rho);
-          const float a = float(f.a), b = float(f.b), k2f = float(k2), floor2f = float(floor2);
-          const int32_t s = cand[1];
-          cell_used_[c] = 1;  // (slot bits: see plane_fine.cpp) nearly always true for an interior cell
-          for (int v = v_begin; v < v_end; ++v) {
-            int32_t* lab = out->labels.ptr<int32_t>(v) + u_begin;
-            const float* p = cloud.at(u_begin, v);
-            const int n = u_end - u_begin;
-            int rejected = 0;
-            for (int i = 0; i < n; ++i) {
-              const float x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
-              const float np = nx * x + ny * y + nz * z;
-              const float d = np - rho;
-              const bool inlier = d * d <= k2f * z * z * (a * np * np + b) + floor2f;  // false for NaN
-              lab[i] = inlier ? s : -1;
-              rejected += !inlier;
-            }
-            if (rejected == 0) continue;
-            for (int i = 0; i < n; ++i)
-              if (lab[i] < 0 && p[3 * i + 2] == p[3 * i + 2]) {
-                aux.add(p + 3 * i);
-                if (fine) addFine(u_begin + i, v, p + 3 * i);
-              }
-          }
-          continue;
-        }
-        for (int v = v_begin; v < v_end; ++v) {
-          int32_t* lab = out->labels.ptr<int32_t>(v);
-          const float* p = cloud.at(u_begin, v);
-          for (int u = u_begin; u < u_end; ++u, p += 3) {
-            lab[u] = -1;
-            if (!(p[2] == p[2])) continue;
-            const double x = p[0], y = p[1], z = p[2];
-            const double np = f.nx * x + f.ny * y + f.nz * z;
-            const double d = np - f.rho;
-            const bool inlier = d * d <= k2 * z * z * (f.a * np * np + f.b) + floor2;
-            if (inlier)
-              lab[u] = cand[1], aux.add(p);  // not interior: the accepted are summed
-            else if (fine)
-              addFine(u, v, p);
-          }
-        }
-        cell_used_[c] = aux.n > 0;
-        continue;
-      }
-      // Several candidates: plain sums per candidate in this cell, weighted
-      // at the cell's end with the weight at their centroid, as for the
-      // single-candidate cells (one plane's pixels within a cell are at
-      // nearly one depth; a per-pixel weight measured no better and cost a
-      // division and ten products per pixel).
-      CandidateSums acc;
-      acc.reset(n_cand);
-      // A cell grown into a region favours that region over planes parallel
-      // to it (within twice merge_angle_deg): at range two parallel planes a
-      // picture's depth apart are within one pixel's noise of each other,
-      // and "nearest plane" would deal the wall's pixels round the picture
-      // out to both at random (tilting the picture's fit). Otherwise, and in
-      // cells of no region, the nearest candidate takes the pixel.
-      int own = -1;
-      const double own_bonus = opt_.own_region_bonus;
-      bool own_parallel[9] = {};
-      if (own_bonus > 0 && coarse_.region[c] >= 0) {
-        const int s_own = region_segment_[size_t(findRoot(coarse_.region[c]))];
-        for (int i = 0; i < n_cand; ++i)
-          if (cand[1 + i] == s_own) own = i;
-        if (own >= 0) {
-          const PixelPlane& fo = pixel_planes_[size_t(cand[1 + own])];
-          for (int i = 0; i < n_cand; ++i) {
-            const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
-            own_parallel[i] = i != own && std::abs(f.nx * fo.nx + f.ny * fo.ny + f.nz * fo.nz) > cos_parallel;
-          }
-        }
-      }
-      for (int v = v_begin; v < v_end; ++v) {
-        int32_t* lab = out->labels.ptr<int32_t>(v);
-        const float* p = cloud.at(u_begin, v);
-        for (int u = u_begin; u < u_end; ++u, p += 3) {
-          lab[u] = -1;
-          if (!(p[2] == p[2])) continue;
-          const double x = p[0], y = p[1], z = p[2];
-          int best = -1;
-          double best_d2 = 0;
-          double own_d2 = 0, own_var = 0;
-          bool own_fits = false;
-          for (int i = 0; i < n_cand; ++i) {
-            const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
-            const double np = f.nx * x + f.ny * y + f.nz * z;
-            const double d = np - f.rho;
-            const double d2 = d * d;
-            const double var = z * z * (f.a * np * np + f.b);
-            if (d2 > k2 * var + floor2) continue;
-            if (i == own) own_fits = true, own_d2 = d2, own_var = var;
-            if (best < 0 || d2 < best_d2) best = i, best_d2 = d2;
-          }
-          // Against a parallel plane the own region keeps the pixel unless
-          // the other is nearer by own_region_bonus sigma^2. (At a crease
-          // the nearest plane is right: there the planes part.)
-          if (own_fits && best != own && own_parallel[best] && own_d2 - own_bonus * own_var <= best_d2) best = own;
-          if (best < 0) {
-            if (fine) addFine(u, v, p);
-            continue;
-          }
-          lab[u] = cand[1 + best];
-          acc.add(best, u, v, p);
-        }
-      }
-      flushCandidates(acc, cand);
-      uint16_t used = 0;
-      for (int i = 0; i < n_cand; ++i) used |= uint16_t(acc.sums[i].n > 0 ? 1u << i : 0u);
-      cell_used_[c] = used;
-    }
-  // Single-candidate cells: the inliers' sums (interior: cell sums minus the
-  // rejected) with the weight at their centroid.
-  for (int cy = 0; cy < coarse_.ny; ++cy)
-    for (int cx = 0; cx < coarse_.nx; ++cx) {
-      const size_t c = size_t(cy) * coarse_.nx + cx;
-      if (cell_candidates_[10 * c] != 1) continue;
-      const int s = cell_candidates_[10 * c + 1];
-      Sums in = cell_aux_[c];
-      if (cell_interior_[c]) {
-        const Sums& rej = cell_aux_[c];
-        in = coarse_.sums[c];
-        in.n -= rej.n;
-        for (int i = 0; i < 3; ++i) in.s[i] -= rej.s[i];
-        for (int i = 0; i < 6; ++i) in.ss[i] -= rej.ss[i];
-      }
-      cell_inliers_[c] = in;
-      if (in.n <= 0) continue;
-      addWeighted(in, s);
-      Weighted& a = seg_weighted_[size_t(s)];
-      // The cell's rectangle (the last column / row also holds the pixels beyond the grid).
-      a.u0 = std::min(a.u0, cx * C), a.u1 = std::max(a.u1, cx + 1 == coarse_.nx ? width_ - 1 : cx * C + C - 1);
-      a.v0 = std::min(a.v0, cy * C), a.v1 = std::max(a.v1, cy + 1 == coarse_.ny ? height_ - 1 : cy * C + C - 1);
-    }
 }
 
 void PlaneSegmenter::run(const OrganizedCloud& cloud, PlaneSegmentation* out) { run(cloud, cv::Mat(), out); }

@@ -192,6 +192,21 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
                       gp.surface, w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str(),
                       w.scene.materials[size_t(w.scene.surfaces[size_t(gp.surface)].material)].name.c_str(),
                       gt_valid[gp.surface], gt_zsum[gp.surface] / gt_valid[gp.surface], seg_pixels[size_t(best)], ov);
+        if (std::getenv("FACET_PLANES_DEBUG"))
+          for (int l = 0; l < S; ++l)
+            if (row[size_t(l)] >= 0.1 * gt_valid[gp.surface])
+              std::printf("    segment %d (%d px, n %.3f %.3f %.3f, rho %.3f) holds %d px of it\n", l, seg_pixels[size_t(l)],
+                          out.segments[size_t(l)].n_camera.x(), out.segments[size_t(l)].n_camera.y(),
+                          out.segments[size_t(l)].n_camera.z(), out.segments[size_t(l)].rho_m, row[size_t(l)]);
+        if (std::getenv("FACET_PLANES_DEBUG"))
+          for (auto& [g2, row2] : overlap) {
+            if (g2 == gp.surface || row2[size_t(best)] < 0.1 * seg_pixels[size_t(best)]) continue;
+            const VisiblePlane& o = gt_plane[g2];
+            std::printf("    shares it with surface %d (%s, %d px): normals %.2f deg apart, offsets %.1f mm\n", g2,
+                        w.scene.object_names[size_t(w.scene.surfaces[size_t(g2)].object)].c_str(), row2[size_t(best)],
+                        std::acos(std::clamp(double(o.normal_camera.dot(gp.normal_camera)), -1.0, 1.0)) * 180 / M_PI,
+                        1e3 * std::abs(o.offset_m - gp.offset_m));
+          }
         continue;
       }
       ++detected;

@@ -1,6 +1,8 @@
 // The whole per-frame extraction on real data (7-Scenes, ICL-NUIM): what a
 // user of `facet features` relies on -- one segment per physical surface,
 // an outline per segment, both kinds of line, and a JSON that says the same.
+// Debugging: FACET_EXTRACT_DEBUG=1 lists each split pair;
+// FACET_EXTRACT_FINE_CELL=8 runs with the planes' fine pass on.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,8 +42,15 @@ int splitSurfaces(const PlaneSegmentation& seg) {
       if (pa.n_camera.dot(pb.n_camera) < std::cos(3 * M_PI / 180)) continue;
       auto tol = [](const PlaneSegment& p) { return 0.02 + 1.5 * 0.0019 * p.centroid_camera_m.z() * p.centroid_camera_m.z(); };
       if (std::abs(pa.n_camera.dot(pb.centroid_camera_m) - pa.rho_m) < tol(pb) &&
-          std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m) < tol(pa))
+          std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m) < tol(pa)) {
         ++split;
+        if (std::getenv("FACET_EXTRACT_DEBUG"))
+          std::printf("    split: %d (%d px, z %.2f) | %d (%d px, z %.2f): %.2f deg, %.1f / %.1f mm, %d shared\n", a,
+                      pa.pixel_count, pa.centroid_camera_m.z(), b, pb.pixel_count, pb.centroid_camera_m.z(),
+                      std::acos(std::min(1.0, pa.n_camera.dot(pb.n_camera))) * 180 / M_PI,
+                      1e3 * std::abs(pa.n_camera.dot(pb.centroid_camera_m) - pa.rho_m),
+                      1e3 * std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m), shared[size_t(a) * S + b]);
+      }
     }
   return split;
 }
@@ -56,7 +65,9 @@ Tally extract(const std::string& rel, int count, int step) {
   if (!fs::exists(dir)) return r;
   auto rec = openRecording(dir);
   const BackProjector bp(rec->calibration());
-  FeatureExtractor ex(rec->calibration().depth);
+  FeatureExtractorOptions opt;
+  if (const char* f = std::getenv("FACET_EXTRACT_FINE_CELL")) opt.planes.fine_cell_size_px = std::atoi(f);
+  FeatureExtractor ex(rec->calibration().depth, opt);
   OrganizedCloud cloud;
   FrameFeatures f;
   for (int i = 0; i < count && size_t(i * step) < rec->size(); ++i) {
@@ -115,7 +126,9 @@ TEST(FeatureExtractor, JsonAndOverlaySayWhatWasFound) {
   if (!fs::exists(dir)) GTEST_SKIP() << dir << " is absent";
   auto rec = openRecording(dir);
   const BackProjector bp(rec->calibration());
-  FeatureExtractor ex(rec->calibration().depth);
+  FeatureExtractorOptions opt;
+  if (const char* f = std::getenv("FACET_EXTRACT_FINE_CELL")) opt.planes.fine_cell_size_px = std::atoi(f);
+  FeatureExtractor ex(rec->calibration().depth, opt);
   OrganizedCloud cloud;
   FrameFeatures f;
   const Frame frame = rec->load(0);

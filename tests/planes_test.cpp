@@ -336,6 +336,22 @@ TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {
     small.run(cloud, &out);
     EXPECT_EQ(out.segments.size(), 1u);
   }
+  // Rows of a cell longer than the refinement's 16-pixel runs: cells of 24
+  // px, and a last column / row of cells that also takes the pixels beyond
+  // the grid (650 x 490). Every pixel of the wall is still labelled.
+  for (const int cell : {16, 24}) {
+    PinholeIntrinsics k = K.scaled(650, 490);
+    RgbdCalibration c = calib;
+    c.depth = c.color = k;
+    PlaneSegmenterOptions o;
+    o.cell_size_px = cell;
+    PlaneSegmenter odd(k, o);
+    BackProjector(c).run(cv::Mat(490, 650, CV_16UC1, cv::Scalar(10000)), &cloud);
+    odd.run(cloud, &out);
+    ASSERT_EQ(out.segments.size(), 1u) << "cell " << cell;
+    EXPECT_EQ(out.segments[0].pixel_count, 650 * 490) << "cell " << cell;
+    EXPECT_NEAR(out.segments[0].rho_m, -2.0, 1e-6);
+  }
   // An empty cloud.
   OrganizedCloud empty;
   seg.run(empty, &out);

@@ -206,11 +206,11 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       const Eigen::Vector3d e(n_F.x() / n_F.z(), n_F.y() / n_F.z(), rho_gt - p.rho_m);
       nees.push_back(e.dot(p.cov_s1_s2_rho.inverse() * e));
       if (std::getenv("FACET_PLANES_NEES"))
-        std::printf("nees %8.1f px %6d z %.2f nrms %.2f  nerr %.3f deg sig %.3f  rho err %.1f mm sig %.2f  %s\n",
+        std::printf("nees %8.1f px %6d z %.2f nrms %.2f  nerr %.3f deg sig %.3f  rho err %.1f mm sig %.2f  %s (place %d surface %d)\n",
                     nees.back(), p.pixel_count, p.centroid_camera_m.z(), p.normalised_rms,
                     normal_err_deg.back(), std::sqrt(p.cov_s1_s2_rho.topLeftCorner<2, 2>().trace() / 2) * 180 / M_PI,
                     1e3 * e(2), 1e3 * std::sqrt(p.cov_s1_s2_rho(2, 2)),
-                    w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str());
+                    w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str(), place, gp.surface);
       nees_normal.push_back(e.head<2>().dot(p.cov_s1_s2_rho.topLeftCorner<2, 2>().inverse() * e.head<2>()));
       nees_rho.push_back(e(2) * e(2) / p.cov_s1_s2_rho(2, 2));
     }
@@ -249,13 +249,19 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: the body of the distribution is calibrated (median NEES
-  // 2.3 for an ideal 2.37; mean of the best 90 % 5.2 for 3); the mean over
-  // all (23) is not, because under-segmented planes carry errors no
-  // Gaussian of their pixels predicts.
+  // 2.30 for an ideal 2.37; mean of the best 90 % 3.1); the mean over all
+  // is not (11.6; 22.7 before border cells entered the sandwich and the
+  // cell-level Huber refit): the tail is
+  // under-segmented planes -- a door at 3.3 m with a wall strip seen at a
+  // grazing angle (3.6 deg off), small wall pieces at 3.1-3.7 m fitted 3.8
+  // deg off by their own pixels' noise alone, a picture with its wall's
+  // border -- whose errors no Gaussian of their pixels predicts. The bounds
+  // hold what is achieved, so a regression shows.
   EXPECT_GE(median(nees), 0.5 * 2.37);
   EXPECT_LE(median(nees), 2.0 * 2.37);
-  EXPECT_LE(trimmed_mean, 2.0 * 3);
+  EXPECT_LE(trimmed_mean, 4.0);
   EXPECT_GT(nees_mean, 0.0);
+  EXPECT_LE(nees_mean, 14.0);
 }
 
 // The bar is 95 %. Measured over 13 places with the defaults: 82 %

@@ -225,32 +225,102 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
   return true;
 }
 
+void PlaneSegmenter::clusterMoments(int candidate, const Sums& in, const PlaneSegmentation& out) {
+  const int s = seg_remap_[size_t(candidate)];
+  if (s < 0 || in.n <= 0) return;
+  const PlaneSegment& seg = out.segments[size_t(s)];
+  const Eigen::Vector3d p(in.s[0] / in.n, in.s[1] / in.n, in.s[2] / in.n);
+  Cluster c;
+  c.segment = s;
+  c.var = noise_.varianceAlong(p, seg.n_camera);  // one pixel's, at the cluster's mean
+  c.M.topLeftCorner<3, 3>() = momentsToMatrix(in.ss);
+  c.M.topRightCorner<3, 1>() = Eigen::Vector3d(in.s[0], in.s[1], in.s[2]);
+  c.M.bottomLeftCorner<1, 3>() = c.M.topRightCorner<3, 1>().transpose();
+  c.M(3, 3) = in.n;
+  clusters_.push_back(c);
+}
+
+void PlaneSegmenter::robustRefit(PlaneSegmentation* out) {
+  // A segment often holds a sliver of a neighbouring surface along its
+  // border -- a door's reveal, a picture's frame, a wall strip behind a
+  // table's edge -- within one pixel's noise at 3-4 m, so pixel refinement
+  // takes it, but its cells' means are 3-8 standard errors off the plane and
+  // tilt it by degrees (measured on tests/planes_test.cpp: the segments'
+  // own-surface pixels alone fit 0.07-0.3 deg where the whole segment fits
+  // 0.8-3.9 deg). The plane is refitted from the cells (and border-cell
+  // parts) with Huber weights on their mean's residual in units of its own
+  // standard error, iterated from the least-squares fit. Clean cells (|z| <=
+  // robust_cluster_sigmas) keep their weight, so clean segments are unchanged;
+  // the labels and the pixel count stay those of the segment.
+  const int kept = int(out->segments.size());
+  const double k = opt_.robust_cluster_sigmas;
+  if (k <= 0) return;
+  for (int it = 0; it < 3; ++it) {
+    seg_robust_.assign(size_t(kept), Eigen::Matrix4d::Zero());
+    for (const Cluster& c : clusters_) {
+      const PlaneSegment& seg = out->segments[size_t(c.segment)];
+      const double n = c.M(3, 3);
+      const double r = (seg.n_camera.dot(c.M.topRightCorner<3, 1>()) - seg.rho_m * n) / n;  // mean residual
+      const double z = std::abs(r) / std::sqrt(c.var / n);
+      seg_robust_[size_t(c.segment)] += (z > k ? k / z : 1.0) / c.var * c.M;
+    }
+    for (int s = 0; s < kept; ++s) {
+      const Eigen::Matrix4d& M = seg_robust_[size_t(s)];
+      if (!(M(3, 3) > 0)) continue;
+      PlaneSegment& seg = out->segments[size_t(s)];
+      const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose());
+      Eigen::Vector3d n = es.eigenvectors().col(0);
+      if (es.info() != Eigen::Success || !n.allFinite()) continue;
+      if (n.dot(mu) > 0) n = -n;
+      Eigen::Vector3d ex = es.eigenvectors().col(2);
+      ex = (ex - ex.dot(n) * n).normalized();
+      if (!ex.allFinite()) ex = n.unitOrthogonal();
+      seg.n_camera = n;
+      seg.rho_m = n.dot(mu);
+      seg.R_camera_segment.col(0) = ex;
+      seg.R_camera_segment.col(1) = n.cross(ex);
+      seg.R_camera_segment.col(2) = n;
+      // The information of the weighted fit (as in fitSegment()).
+      Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
+      A.block<1, 3>(0, 0) = ex.transpose();
+      A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
+      A(2, 3) = -1;
+      seg_info_[size_t(s)] = A * M * A.transpose();
+    }
+  }
+}
+
 void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
   // The information above assumes independent pixels. Sensor error is not
   // (disparity quantisation, low-frequency distortion) and a segment may hold
-  // a sliver of a neighbouring surface, so the covariance is the larger of
-  // the model's and a cluster-robust ("sandwich") estimate with the cells as
+  // a sliver of a neighbouring surface, so the covariance adds to the
+  // model's a cluster-robust ("sandwich") estimate with the cells as
   // clusters: B^-1 (sum_c g_c g_c^T) B^-1, g_c = sum_{i in c} w_i J_i r_i
   // ~ w_c n_c J(mean_c) r(mean_c). It sees correlated error and model misfit
-  // in the spread of the cells' mean residuals. Only cells whose pixels all
-  // chose one segment take part (their sums are at hand); their score is
-  // scaled up to the segment's whole weight.
+  // in the spread of the cells' mean residuals. A cell of several segments
+  // counts once per segment with that segment's pixels (cell_parts_): those
+  // border cells are where slivers of neighbouring surfaces sit, so leaving
+  // them out (as before) hid most of the misfit (mean NEES 22.7 -> 15.2 on
+  // tests/planes_test.cpp with them alone).
   const int kept = int(out->segments.size());
-  for (size_t c = 0; c < cell_inliers_.size(); ++c) {
-    if (cell_candidates_[10 * c] != 1) continue;
-    const int s = seg_remap_[size_t(cell_candidates_[10 * c + 1])];
-    const Sums& in = cell_inliers_[c];
-    if (s < 0 || in.n < 16) continue;
-    const PlaneSegment& seg = out->segments[size_t(s)];
-    const Eigen::Vector3d p(in.s[0] / in.n, in.s[1] / in.n, in.s[2] / in.n);
+  clusters_.clear();
+  for (size_t c = 0; c < cell_inliers_.size(); ++c)
+    if (cell_candidates_[10 * c] == 1) clusterMoments(cell_candidates_[10 * c + 1], cell_inliers_[c], *out);
+  for (const CellPart& part : cell_parts_) clusterMoments(part.segment, part.sums, *out);
+  robustRefit(out);
+  for (const Cluster& c : clusters_) {
+    const PlaneSegment& seg = out->segments[size_t(c.segment)];
+    const double n = c.M(3, 3);
+    const Eigen::Vector3d p = c.M.topRightCorner<3, 1>() / n;
     const double var = noise_.varianceAlong(p, seg.n_camera);
-    const double w = in.n / var;
+    const double w = n / var;
     const double r = seg.n_camera.dot(p) - seg.rho_m;
     const Eigen::Vector3d J(seg.R_camera_segment.col(0).dot(p), seg.R_camera_segment.col(1).dot(p), -1);
     const Eigen::Vector3d g = (w * r) * J;
-    seg_meat_[size_t(s)] += g * g.transpose();
-    seg_cluster_w_[size_t(s)] += w;
-    ++seg_clusters_[size_t(s)];
+    seg_meat_[size_t(c.segment)] += g * g.transpose();
+    seg_cluster_w_[size_t(c.segment)] += w;
+    ++seg_clusters_[size_t(c.segment)];
   }
   for (int s = 0; s < kept; ++s) {
     PlaneSegment& seg = out->segments[size_t(s)];

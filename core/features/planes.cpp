@@ -43,6 +43,7 @@ void PlaneSegmenterOptions::Check() const {
   need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
   need(covariance_inflation > 0, "covariance_inflation must be > 0");
   need(min_covariance_clusters >= 2, "min_covariance_clusters must be >= 2");
+  need(robust_cluster_sigmas >= 0, "robust_cluster_sigmas must be >= 0");
   noise.Check();
 }
 
@@ -76,6 +77,8 @@ void PlaneSegmenter::resize(int width, int height) {
   seg_origin_.reserve(cells), seg_weighted_.reserve(cells), seg_fit_.reserve(cells),
       seg_remap_.reserve(cells);
   pixel_planes_.reserve(cells);
+  cell_parts_.reserve(coarse_.sums.size() * 2);
+  clusters_.reserve(coarse_.sums.size() * 3);
 }
 
 PlaneSegmenter::Fit PlaneSegmenter::fitPlane(const Sums& s, bool accurate, double ray_noise_coeff2) {
@@ -234,6 +237,7 @@ void PlaneSegmenter::flushCandidates(const CandidateSums& acc, const int* cand) 
   for (int i = 0; i < cand[0]; ++i) {
     if (acc.sums[i].n <= 0) continue;
     addWeighted(acc.sums[i], cand[1 + i]);
+    cell_parts_.push_back({cand[1 + i], acc.sums[i]});
     Weighted& a = seg_weighted_[size_t(cand[1 + i])];
     a.u0 = std::min(a.u0, acc.u0[i]), a.u1 = std::max(a.u1, acc.u1[i]);
     a.v0 = std::min(a.v0, acc.v0[i]), a.v1 = std::max(a.v1, acc.v1[i]);
@@ -597,6 +601,7 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, 
   out->cells = int(coarse_.planar.size());
   out->planar_cells = int(std::count(coarse_.planar.begin(), coarse_.planar.end(), uint8_t(1)));
   out->regions = int(region_parent_.size());
+  cell_parts_.clear();  // filled by flushCandidates()
   refinePixels(cloud, out);
   finePass(cloud, out);
   out->merged_regions = int(seg_fit_.size());

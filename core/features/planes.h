@@ -39,16 +39,17 @@
 //     (merge_coplanar_segments; small segments' own uncertainty widens the
 //     test). The (s1, s2, rho) covariance is the inverse
 //     of the information sum_i J_i^T J_i / sigma_i^2 times
-//     covariance_inflation, plus a cluster-robust term over the cells
-//     (plane_fit.cpp).
+//     covariance_inflation, plus a cluster-robust term over the cells and
+//     the border cells' per-segment parts, after a refit with Huber weights
+//     on the cells' mean residuals (plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
 // synthetic 640 x 480 frames with full noise, recall 82 % (86 % within 3 m;
 // with the fine pass 85 % and 94 %) of the ground-truth planes with >= 2000
 // px, normal error median 0.08 deg, offset error median 0.4 mm; covariance
-// median NEES 2.3 (ideal 2.37) with covariance_inflation = 10 plus the
-// cluster-robust term, but a heavy tail from under-segmented planes (mean
-// 23). Timing: see the benchmark (the fine pass costs ~1 ms on 7-Scenes).
+// median NEES 2.3 (ideal 2.37) with covariance_inflation = 8 plus the
+// cluster-robust term and the cell-level Huber refit, but a tail from
+// under-segmented planes (mean 11.6; best 90 % 3.1). Timing: see the benchmark (the fine pass costs ~1 ms on 7-Scenes).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the
@@ -135,13 +136,19 @@ struct PlaneSegmenterOptions {
   // points times this (1 is the textbook value), plus the cluster-robust term
   // below. Depth error is spatially correlated (1/8 px disparity steps,
   // structured sensor error), so independent pixels overstate the
-  // information: 10 makes the median NEES on synthetic ground truth match
-  // its chi-square median (tests/planes_test.cpp).
-  double covariance_inflation = 10.0;
+  // information: 8 makes the median NEES on synthetic ground truth match
+  // its chi-square median (tests/planes_test.cpp; 10 before the border
+  // cells entered the cluster-robust term, which now carries more of it).
+  double covariance_inflation = 8.0;
   // Add a cluster-robust (sandwich) covariance with the cells as clusters,
   // for segments with at least min_covariance_clusters clean cells (planes.cpp).
   bool cluster_covariance = true;
   int min_covariance_clusters = 4;
+  // Before the covariance, the plane is refitted from its cells with Huber
+  // weights: a cell (or a border cell's share) whose mean lies more than this
+  // many of its standard errors off the plane is down-weighted (slivers of
+  // neighbouring surfaces; see robustRefit() in plane_fit.cpp). 0: off.
+  double robust_cluster_sigmas = 3.0;
   DepthNoiseOptions noise;
   void Check() const;  // throws std::invalid_argument
 };
@@ -239,6 +246,8 @@ class PlaneSegmenter {
   void fitCell(CellGrid& grid, size_t cell);  // its plane and whether it is planar
   void finalFit(PlaneSegmentation* out);
   void clusterCovariance(PlaneSegmentation* out);
+  void clusterMoments(int candidate, const Sums& in, const PlaneSegmentation& out);  // into clusters_
+  void robustRefit(PlaneSegmentation* out);
   void fitSegment(int s, PlaneSegment* seg);
   bool mergeCoplanar(PlaneSegmentation* out);  // true when segments merged (labels then need seg_remap_)
   double sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
@@ -316,6 +325,25 @@ class PlaneSegmenter {
     }
   };
   void flushCandidates(const CandidateSums& acc, const int* cand);  // cand: count, then segment ids
+  // The same sums kept per (cell, candidate) for the cluster-robust
+  // covariance: the cells of several candidates are the segments' borders,
+  // where slivers of neighbouring surfaces sit (clusterCovariance()).
+  struct CellPart {
+    int segment;  // candidate index (before finalFit()'s renumbering)
+    Sums sums;
+  };
+  std::vector<CellPart> cell_parts_;
+  // clusterCovariance(): every (cell, segment) cluster of the kept segments,
+  // its raw moments [sum p p^T, sum p; sum p^T, n] and one pixel's variance
+  // along the normal at its mean; robustRefit()'s weighted moments.
+  struct Cluster {
+    Eigen::Matrix4d M;
+    double var = 0;
+    int segment = -1;
+    EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+  };
+  std::vector<Cluster, Eigen::aligned_allocator<Cluster>> clusters_;
+  std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>> seg_robust_;
   std::vector<int> seg_remap_;
 };
 

@@ -17,6 +17,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_DOUBLE_EQ(r.planes.merge_angle_deg, d.planes.merge_angle_deg);
   EXPECT_DOUBLE_EQ(r.planes.pixel_distance_sigmas, d.planes.pixel_distance_sigmas);
   EXPECT_DOUBLE_EQ(r.planes.covariance_inflation, d.planes.covariance_inflation);
+  EXPECT_DOUBLE_EQ(r.planes.robust_cluster_sigmas, d.planes.robust_cluster_sigmas);
   EXPECT_EQ(r.planes.fine_cell_size_px, d.planes.fine_cell_size_px);
   EXPECT_DOUBLE_EQ(r.planes.split_model_fraction, d.planes.split_model_fraction);
   EXPECT_DOUBLE_EQ(r.planes.noise.disparity_sigma_px, d.planes.noise.disparity_sigma_px);

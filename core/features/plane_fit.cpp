@@ -174,8 +174,8 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
       // determined across their short side: their own uncertainty widens
       // both tests -- the angle by 3 sigma of the two normals, the offset by
       // 3 sigma of each plane's prediction at the other's centroid.
-      const Eigen::Matrix3d Ca = seg_info_[size_t(a)].inverse() * opt_.covariance_inflation;
-      const Eigen::Matrix3d Cb = seg_info_[size_t(b)].inverse() * opt_.covariance_inflation;
+      const Eigen::Matrix3d Ca = seg_info_[size_t(a)].inverse() * opt_.merge_covariance_inflation;
+      const Eigen::Matrix3d Cb = seg_info_[size_t(b)].inverse() * opt_.merge_covariance_inflation;
       const double var_n = Ca.topLeftCorner<2, 2>().trace() + Cb.topLeftCorner<2, 2>().trace();
       const double cos_ab = pa.n_camera.dot(pb.n_camera);
       if (cos_ab < cos_merge && !(var_n < 0.1 && std::acos(std::min(cos_ab, 1.0)) < 3 * std::sqrt(var_n)))
@@ -255,21 +255,27 @@ void PlaneSegmenter::robustRefit(PlaneSegmentation* out) {
   const int kept = int(out->segments.size());
   const double k = opt_.robust_cluster_sigmas;
   if (k <= 0) return;
+  // Segments with no outlying cell keep their least-squares fit (most of
+  // them: only those are refitted, which keeps this step cheap).
+  seg_outlying_.assign(size_t(kept), 0);
   for (int it = 0; it < 3; ++it) {
     seg_robust_.assign(size_t(kept), Eigen::Matrix4d::Zero());
     for (const Cluster& c : clusters_) {
+      if (it > 0 && !seg_outlying_[size_t(c.segment)]) continue;
       const PlaneSegment& seg = out->segments[size_t(c.segment)];
       const double n = c.M(3, 3);
       const double r = (seg.n_camera.dot(c.M.topRightCorner<3, 1>()) - seg.rho_m * n) / n;  // mean residual
-      const double z = std::abs(r) / std::sqrt(c.var / n);
-      seg_robust_[size_t(c.segment)] += (z > k ? k / z : 1.0) / c.var * c.M;
+      const double z2 = r * r * n / c.var;  // squared, in units of the mean's standard error
+      if (z2 > k * k) seg_outlying_[size_t(c.segment)] = 1;
+      seg_robust_[size_t(c.segment)] += (z2 > k * k ? k / std::sqrt(z2) : 1.0) / c.var * c.M;
     }
     for (int s = 0; s < kept; ++s) {
       const Eigen::Matrix4d& M = seg_robust_[size_t(s)];
-      if (!(M(3, 3) > 0)) continue;
+      if (!seg_outlying_[size_t(s)] || !(M(3, 3) > 0)) continue;
       PlaneSegment& seg = out->segments[size_t(s)];
       const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose());
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+      es.computeDirect(M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose());
       Eigen::Vector3d n = es.eigenvectors().col(0);
       if (es.info() != Eigen::Success || !n.allFinite()) continue;
       if (n.dot(mu) > 0) n = -n;

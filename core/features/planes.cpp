@@ -41,7 +41,7 @@ void PlaneSegmenterOptions::Check() const {
   need(fine_cell_size_px == 0 || cell_size_px % fine_cell_size_px == 0,
        "fine_cell_size_px must divide cell_size_px");
   need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
-  need(covariance_inflation > 0, "covariance_inflation must be > 0");
+  need(covariance_inflation > 0 && merge_covariance_inflation > 0, "covariance inflations must be > 0");
   need(min_covariance_clusters >= 2, "min_covariance_clusters must be >= 2");
   need(robust_cluster_sigmas >= 0, "robust_cluster_sigmas must be >= 0");
   noise.Check();

@@ -140,6 +140,12 @@ struct PlaneSegmenterOptions {
   // its chi-square median (tests/planes_test.cpp; 10 before the border
   // cells entered the cluster-robust term, which now carries more of it).
   double covariance_inflation = 8.0;
+  // The segments' own uncertainty in the coplanar-merge test (above) uses
+  // this inflation: the merge was tuned with 10, and the covariance's fall to
+  // 8 (the sandwich now carries more) should not change the segmentation
+  // (at 8: 174 instead of 172 synthetic segments, 13 instead of 11 split
+  // surfaces on ICL-NUIM).
+  double merge_covariance_inflation = 10.0;
   // Add a cluster-robust (sandwich) covariance with the cells as clusters,
   // for segments with at least min_covariance_clusters clean cells (planes.cpp).
   bool cluster_covariance = true;
@@ -344,6 +350,7 @@ class PlaneSegmenter {
   };
   std::vector<Cluster, Eigen::aligned_allocator<Cluster>> clusters_;
   std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>> seg_robust_;
+  std::vector<uint8_t> seg_outlying_;  // robustRefit(): the segment has a cell off its plane
   std::vector<int> seg_remap_;
 };
 

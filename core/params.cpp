@@ -45,6 +45,8 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"planes.min_pixels", 500, 3, 1e6, true, "Plane segments with fewer pixels are dropped"},
       {"planes.split_model_fraction", 1.0, 0, 10, false,
        "Region split: cells off the region's plane by their noise + this many sigma (+3 mm) may split off"},
+      {"planes.see_through_m", 0.03, 0, 10, false,
+       "Coplanar pieces are not merged through a cell this far (+3 std. errors) behind both: a gap; 0 = off"},
       {"planes.fine_cell_size_px", 0, 0, 64, true,
        "Second pass over unclaimed pixels with cells this size (narrow surfaces; 8 finds table aprons, ~1 ms); 0 = off"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},

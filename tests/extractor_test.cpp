@@ -114,7 +114,10 @@ TEST(FeatureExtractor, SevenScenesSurfacesAreOneSegmentEach) {
 TEST(FeatureExtractor, IclNuimSurfacesAreOneSegmentEach) {
   const Tally r = extract("icl-nuim-livingroom1", 10, 20);
   if (r.frames == 0) GTEST_SKIP() << "ICL-NUIM livingroom1 is absent";
-  // Measured 11 over these 10 frames (1.1 per frame among 33 segments).
+  // Measured 14 over these 10 frames (1.4 per frame among 33 segments; 11
+  // before the robust refit and the see-through rule, which moved planes by
+  // fractions of a degree and keep two curtain folds apart). Several are
+  // pictures 2.5 cm proud of their wall, within this loose test.
   EXPECT_LE(r.split, r.frames * 2);
   EXPECT_GE(r.outlines_ok, r.planes * 95 / 100);
   EXPECT_GT(r.occluding, r.frames * 5);

@@ -20,6 +20,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_DOUBLE_EQ(r.planes.robust_cluster_sigmas, d.planes.robust_cluster_sigmas);
   EXPECT_EQ(r.planes.fine_cell_size_px, d.planes.fine_cell_size_px);
   EXPECT_DOUBLE_EQ(r.planes.split_model_fraction, d.planes.split_model_fraction);
+  EXPECT_DOUBLE_EQ(r.planes.see_through_m, d.planes.see_through_m);
   EXPECT_DOUBLE_EQ(r.planes.noise.disparity_sigma_px, d.planes.noise.disparity_sigma_px);
   EXPECT_EQ(r.outlines, d.outlines);
   EXPECT_DOUBLE_EQ(r.outline.simplify_px, d.outline.simplify_px);

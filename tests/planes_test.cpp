@@ -279,23 +279,23 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(nees_mean, 14.0);
 }
 
-// The bar is 95 %. Measured over 13 places with the defaults: 82 %
+// The bar is 95 %. Measured over 13 places with the defaults: 83.6 %
 // overall, 86 % within 3 m; with the fine pass (planes.fine_cell_size_px = 8,
 // off by default: it costs ~1 ms per 7-Scenes frame and splits more real
-// surfaces) 85 % and 94 %. The misses are mostly at 3-4.6 m, where sigma_z
+// surfaces) 86.9 % and 94 %. The misses are mostly at 3-4.6 m, where sigma_z
 // is 16-37 mm: door frames 2 cm proud of their wall and narrower than a
 // cell, shelf boards and cabinet sides seen edge-on, parallel walls a few cm
 // apart seen at grazing angles down a corridor, and door leaves seen
 // edge-on; without the fine pass also table aprons and legs. The bounds hold
 // what is achieved, so a regression shows.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
-  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.80, 0.84);
+  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.82, 0.84);
 }
 
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   PlaneSegmenterOptions o;
   o.fine_cell_size_px = 8;
-  scoreAgainstGroundTruth(o, 0.83, 0.91);
+  scoreAgainstGroundTruth(o, 0.85, 0.91);
 }
 
 TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {

@@ -20,6 +20,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.min_pixels = p.getInt("planes.min_pixels");
   o.planes.fine_cell_size_px = p.getInt("planes.fine_cell_size_px");
   o.planes.split_model_fraction = p.get("planes.split_model_fraction");
+  o.planes.see_through_m = p.get("planes.see_through_m");
   o.planes.grow_max_angle_deg = p.get("planes.grow_max_angle_deg");
   o.planes.merge_angle_deg = p.get("planes.merge_angle_deg");
   o.planes.pixel_distance_sigmas = p.get("planes.pixel_distance_sigmas");

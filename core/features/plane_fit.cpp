@@ -111,7 +111,10 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
       if (a < 0) continue;
       for (int j = i + 1; j <= cand[0]; ++j) {
         const int b = seg_remap_[size_t(cand[j])];
-        if (b >= 0 && b != a) ++seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))];
+        if (b < 0 || b == a) continue;
+        const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
+        if (seeThrough(c, pa.n_camera, pa.rho_m, pb.n_camera, pb.rho_m)) continue;  // they meet through a gap here
+        ++seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))];
       }
     }
     // Fine-pass segments around this cell (plane_fine.cpp), against the

@@ -307,6 +307,20 @@ void PlaneSegmenter::growRegions(CellGrid& g) {
   }
 }
 
+bool PlaneSegmenter::seeThrough(size_t cell, const Eigen::Vector3d& n_a, double rho_a, const Eigen::Vector3d& n_b,
+                                double rho_b) const {
+  if (opt_.see_through_m <= 0 || cell >= coarse_.sums.size()) return false;
+  const Sums& s = coarse_.sums[cell];
+  if (s.n < 1) return false;  // no depth: nothing seen through
+  const Eigen::Vector3d p(s.s[0] / s.n, s.s[1] / s.n, s.s[2] / s.n);
+  // The normals face the camera, so behind the plane is n . p - rho < 0;
+  // the cell's mean is known to sigma / sqrt(n).
+  auto behind = [&](const Eigen::Vector3d& n, double rho) {
+    return n.dot(p) - rho < -(opt_.see_through_m + 3 * sigmaAlong(p, n) / std::sqrt(s.n));
+  };
+  return behind(n_a, rho_a) && behind(n_b, rho_b);
+}
+
 void PlaneSegmenter::mergeRegions(const CellGrid& grid, int gap_cells) {
   const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
   auto compatible = [&](int a, int b, double fraction) {
@@ -340,7 +354,14 @@ void PlaneSegmenter::mergeRegions(const CellGrid& grid, int gap_cells) {
           const size_t k = size_t(ny) * grid.nx + nx;
           if (grid.region[k] < 0) continue;
           const int a = findRoot(grid.region[c]), b = findRoot(grid.region[k]);
-          if (a == b || !compatible(a, b,
+          if (a == b) continue;
+          // Across a gap, not through a see-through cell (the one between).
+          if (&grid == &coarse_ && (std::abs(dx) > 1 || dy > 1)) {
+            const size_t m = size_t(cy + dy / 2) * grid.nx + size_t(cx + dx / 2);
+            const Fit &fa = region_fit_[size_t(a)], &fb = region_fit_[size_t(b)];
+            if (m != c && m != k && seeThrough(m, fa.n, fa.rho, fb.n, fb.rho)) continue;
+          }
+          if (!compatible(a, b,
                                     modelFraction(region_colour_[size_t(a)], region_colour_[size_t(b)],
                                                   region_colour_[size_t(a)])))
             continue;

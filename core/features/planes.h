@@ -15,7 +15,9 @@
 //     plane's prediction error there and a systematic share of sigma_n
 //     (offsetTolerance()). Regions passing the same tests are then merged,
 //     also across a gap of `merge_gap_cells` (shelf boards in front of a back
-//     panel).
+//     panel) -- but not through a cell seen well behind both
+//     (`see_through_m`: two cabinets in a row with the wall between them are
+//     two surfaces; a wall behind a table leg is one).
 //     Before merging, each region is refitted robustly over its cells'
 //     means, and connected groups of cells a step off its plane split off
 //     (plane_split.cpp: a picture 3 cm proud of a wall at 3.5 m, where one
@@ -37,15 +39,15 @@
 //     pass cheap). Segments with fewer than `min_pixels` pixels are
 //     dropped; neighbouring segments on one plane are merged
 //     (merge_coplanar_segments; small segments' own uncertainty widens the
-//     test). The (s1, s2, rho) covariance is the inverse
+//     test; cells seen through between them do not make them neighbours). The (s1, s2, rho) covariance is the inverse
 //     of the information sum_i J_i^T J_i / sigma_i^2 times
 //     covariance_inflation, plus a cluster-robust term over the cells and
 //     the border cells' per-segment parts, after a refit with Huber weights
 //     on the cells' mean residuals (plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
-// synthetic 640 x 480 frames with full noise, recall 82 % (86 % within 3 m;
-// with the fine pass 85 % and 94 %) of the ground-truth planes with >= 2000
+// synthetic 640 x 480 frames with full noise, recall 84 % (86 % within 3 m;
+// with the fine pass 87 % and 94 %) of the ground-truth planes with >= 2000
 // px, normal error median 0.08 deg, offset error median 0.4 mm; covariance
 // median NEES 2.3 (ideal 2.37) with covariance_inflation = 8 plus the
 // cluster-robust term and the cell-level Huber refit, but a tail from
@@ -124,6 +126,10 @@ struct PlaneSegmenterOptions {
   // ... and only where the cell means jump across the part's border by at
   // least this share of its offset (a step; a real sensor's warp is gradual).
   double split_step_fraction = 0.5;
+  // Merging never bridges a cell whose mean lies this far (plus 3 standard
+  // errors) behind both planes: a see-through gap between two coplanar
+  // objects (cabinets in a row, a sofa seat and a table top). 0: off.
+  double see_through_m = 0.03;
   // Second pass over the pixels no segment took, with cells of this size and
   // at least fine_min_valid_fraction of them unclaimed and valid: surfaces
   // narrower than a cell (table aprons and legs, shelf boards, door leaves
@@ -257,6 +263,11 @@ class PlaneSegmenter {
   void fitSegment(int s, PlaneSegment* seg);
   bool mergeCoplanar(PlaneSegmentation* out);  // true when segments merged (labels then need seg_remap_)
   double sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
+  // A cell whose points lie, on average, well behind both planes: the two
+  // are seen through a gap there (two cabinets with the wall between them),
+  // not one surface behind an occluder. Merging does not bridge such cells.
+  bool seeThrough(size_t cell, const Eigen::Vector3d& n_a, double rho_a, const Eigen::Vector3d& n_b,
+                  double rho_b) const;
   double offsetTolerance(const Fit& region, double region_points, const Eigen::Vector3d& centroid, double points,
                          double model_fraction) const;
   Eigen::Vector4d cellColour(int cell) const;  // B, G, R, 1 (zero without colour)

@@ -195,9 +195,12 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
         if (std::getenv("FACET_PLANES_DEBUG"))
           for (int l = 0; l < S; ++l)
             if (row[size_t(l)] >= 0.1 * gt_valid[gp.surface])
-              std::printf("    segment %d (%d px, n %.3f %.3f %.3f, rho %.3f) holds %d px of it\n", l, seg_pixels[size_t(l)],
-                          out.segments[size_t(l)].n_camera.x(), out.segments[size_t(l)].n_camera.y(),
-                          out.segments[size_t(l)].n_camera.z(), out.segments[size_t(l)].rho_m, row[size_t(l)]);
+              std::printf("    segment %d (%d px, n %.3f %.3f %.3f, rho %.3f, box %d %d %d %d) holds %d px of it\n", l,
+                          seg_pixels[size_t(l)], out.segments[size_t(l)].n_camera.x(),
+                          out.segments[size_t(l)].n_camera.y(), out.segments[size_t(l)].n_camera.z(),
+                          out.segments[size_t(l)].rho_m, out.segments[size_t(l)].bbox_px(0),
+                          out.segments[size_t(l)].bbox_px(1), out.segments[size_t(l)].bbox_px(2),
+                          out.segments[size_t(l)].bbox_px(3), row[size_t(l)]);
         if (std::getenv("FACET_PLANES_DEBUG"))
           for (auto& [g2, row2] : overlap) {
             if (g2 == gp.surface || row2[size_t(best)] < 0.1 * seg_pixels[size_t(best)]) continue;

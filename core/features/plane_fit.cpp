@@ -13,6 +13,48 @@ namespace facet::features {
 using internal::kDegToRad;
 using internal::momentsToMatrix;
 
+namespace {
+
+// Weighted PCA: the plane minimising sum_i w_i (n . p_i - rho)^2, from the
+// moments M = [sum w p p^T, sum w p; sum w p^T, sum w], into seg's normal
+// (towards the camera), offset and frame S_F (x along the largest spread),
+// and info = the (s1, s2, rho) information. The residual r_i = s1 e1.p +
+// s2 e2.p - rho has J_i = (e1.p, e2.p, -1) = A (p, 1), so sum w J J^T =
+// A M A^T. accurate: the iterative eigensolver, else the closed form. When
+// the fit degenerates, the normal is *fallback, or nothing changes (false).
+bool planeFromMoments(const Eigen::Matrix4d& M, bool accurate, const Eigen::Vector3d* fallback, PlaneSegment* seg,
+                      Eigen::Matrix3d* info) {
+  const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
+  const Eigen::Matrix3d C = M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  if (accurate)
+    es.compute(C);
+  else
+    es.computeDirect(C);
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (es.info() != Eigen::Success || !n.allFinite()) {
+    if (!fallback) return false;
+    n = *fallback;
+  }
+  if (n.dot(mu) > 0) n = -n;
+  Eigen::Vector3d ex = es.eigenvectors().col(2);
+  ex = (ex - ex.dot(n) * n).normalized();
+  if (!ex.allFinite()) ex = n.unitOrthogonal();
+  seg->n_camera = n;
+  seg->rho_m = n.dot(mu);
+  seg->R_camera_segment.col(0) = ex;
+  seg->R_camera_segment.col(1) = n.cross(ex);
+  seg->R_camera_segment.col(2) = n;
+  Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
+  A.block<1, 3>(0, 0) = ex.transpose();
+  A.block<1, 3>(1, 0) = seg->R_camera_segment.col(1).transpose();
+  A(2, 3) = -1;
+  *info = A * M * A.transpose();
+  return true;
+}
+
+}  // namespace
+
 void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
   // Drop small segments (and any whose fit degenerates), renumbering the rest.
   seg_remap_.assign(seg_fit_.size(), -1);
@@ -45,47 +87,28 @@ void PlaneSegmenter::finalFit(PlaneSegmentation* out) {
 }
 
 void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   PlaneSegment& seg = *out_seg;
   {
     const Weighted& a = seg_weighted_[size_t(s)];
-    // Weighted PCA: the plane minimising sum_i w_i (n . p_i - rho)^2.
     const Eigen::Vector3d wp(a.wp[0], a.wp[1], a.wp[2]);
     const Eigen::Matrix3d wpp = momentsToMatrix(a.wpp);
-    const Eigen::Vector3d mu = wp / a.w;
     // (No noise-bias correction here, unlike the cell fits: over whole
     // segments it measured worse -- median normal error 0.09 -> 0.17 deg.)
-    es.compute(wpp / a.w - mu * mu.transpose());
-    Eigen::Vector3d n = es.eigenvectors().col(0);
-    if (es.info() != Eigen::Success || !n.allFinite()) n = seg_fit_[size_t(seg_origin_[size_t(s)])].n;
-    if (n.dot(mu) > 0) n = -n;
-    Eigen::Vector3d ex = es.eigenvectors().col(2);
-    ex = (ex - ex.dot(n) * n).normalized();
-    if (!ex.allFinite()) ex = n.unitOrthogonal();
-    seg.n_camera = n;
-    seg.rho_m = n.dot(mu);
-    seg.centroid_camera_m = Eigen::Vector3d(a.s[0], a.s[1], a.s[2]) / a.count;
-    seg.pixel_count = a.count;
-    seg.area_m2 = a.z3 / (std::abs(seg.rho_m) * K_.fx * K_.fy);  // dA = z^3 / (|rho| fx fy) per pixel
-    seg.R_camera_segment.col(0) = ex;
-    seg.R_camera_segment.col(1) = n.cross(ex);
-    seg.R_camera_segment.col(2) = n;
-    // sum_i w_i r_i^2 from the weighted moments: n^T S n - 2 rho n.s + rho^2 w.
-    const double chi2 = n.dot(wpp * n) - 2 * seg.rho_m * n.dot(wp) + seg.rho_m * seg.rho_m * a.w;
-    seg.normalised_rms = std::sqrt(std::max(chi2, 0.0) / a.count);
-    seg.bbox_px = Eigen::Vector4i(a.u0, a.v0, a.u1, a.v1);
-    // Information of (s1, s2, rho): residual r_i = s1 e1.p + s2 e2.p - d rho,
-    // so J_i = (e1.p, e2.p, -1) = A (p, 1) and sum w J J^T = A M A^T.
     Eigen::Matrix4d M;
     M.topLeftCorner<3, 3>() = wpp;
     M.topRightCorner<3, 1>() = wp;
     M.bottomLeftCorner<1, 3>() = wp.transpose();
     M(3, 3) = a.w;
-    Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
-    A.block<1, 3>(0, 0) = ex.transpose();
-    A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
-    A(2, 3) = -1;
-    seg_info_[size_t(s)] = A * M * A.transpose();
+    const Eigen::Vector3d& fallback = seg_fit_[size_t(seg_origin_[size_t(s)])].n;
+    planeFromMoments(M, true, &fallback, &seg, &seg_info_[size_t(s)]);
+    const Eigen::Vector3d& n = seg.n_camera;
+    seg.centroid_camera_m = Eigen::Vector3d(a.s[0], a.s[1], a.s[2]) / a.count;
+    seg.pixel_count = a.count;
+    seg.area_m2 = a.z3 / (std::abs(seg.rho_m) * K_.fx * K_.fy);  // dA = z^3 / (|rho| fx fy) per pixel
+    // sum_i w_i r_i^2 from the weighted moments: n^T S n - 2 rho n.s + rho^2 w.
+    const double chi2 = n.dot(wpp * n) - 2 * seg.rho_m * n.dot(wp) + seg.rho_m * seg.rho_m * a.w;
+    seg.normalised_rms = std::sqrt(std::max(chi2, 0.0) / a.count);
+    seg.bbox_px = Eigen::Vector4i(a.u0, a.v0, a.u1, a.v1);
     seg_meat_[size_t(s)].setZero();
     seg_cluster_w_[size_t(s)] = 0;
     seg_clusters_[size_t(s)] = 0;
@@ -275,27 +298,7 @@ void PlaneSegmenter::robustRefit(PlaneSegmentation* out) {
     for (int s = 0; s < kept; ++s) {
       const Eigen::Matrix4d& M = seg_robust_[size_t(s)];
       if (!seg_outlying_[size_t(s)] || !(M(3, 3) > 0)) continue;
-      PlaneSegment& seg = out->segments[size_t(s)];
-      const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-      es.computeDirect(M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose());
-      Eigen::Vector3d n = es.eigenvectors().col(0);
-      if (es.info() != Eigen::Success || !n.allFinite()) continue;
-      if (n.dot(mu) > 0) n = -n;
-      Eigen::Vector3d ex = es.eigenvectors().col(2);
-      ex = (ex - ex.dot(n) * n).normalized();
-      if (!ex.allFinite()) ex = n.unitOrthogonal();
-      seg.n_camera = n;
-      seg.rho_m = n.dot(mu);
-      seg.R_camera_segment.col(0) = ex;
-      seg.R_camera_segment.col(1) = n.cross(ex);
-      seg.R_camera_segment.col(2) = n;
-      // The information of the weighted fit (as in fitSegment()).
-      Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
-      A.block<1, 3>(0, 0) = ex.transpose();
-      A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
-      A(2, 3) = -1;
-      seg_info_[size_t(s)] = A * M * A.transpose();
+      planeFromMoments(M, false, nullptr, &out->segments[size_t(s)], &seg_info_[size_t(s)]);
     }
   }
 }

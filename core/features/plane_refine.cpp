@@ -118,11 +118,6 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
   const float k2f = float(opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas);
   const float floor2f = float(opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m);
   PixelGate gate;
-  auto minus = [](Sums& a, const Sums& b) {
-    a.n -= b.n;
-    for (int i = 0; i < 3; ++i) a.s[i] -= b.s[i];
-    for (int i = 0; i < 6; ++i) a.ss[i] -= b.ss[i];
-  };
   const double cos_parallel = std::cos(2 * opt_.merge_angle_deg * kDegToRad);
   // The pixels no candidate takes are summed per fine cell on the way, for
   // the fine pass (plane_fine.cpp), which then needs no pixel scan of its own.
@@ -231,13 +226,11 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       const float own_bonus = float(opt_.own_region_bonus);
       const int own = own_bonus > 0 ? home : -1;
       bool own_parallel[9] = {};
-      {
-        if (own >= 0) {
-          const PixelPlane& fo = pixel_planes_[size_t(cand[1 + own])];
-          for (int i = 0; i < n_cand; ++i) {
-            const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
-            own_parallel[i] = i != own && std::abs(f.nx * fo.nx + f.ny * fo.ny + f.nz * fo.nz) > cos_parallel;
-          }
+      if (own >= 0) {
+        const PixelPlane& fo = pixel_planes_[size_t(cand[1 + own])];
+        for (int i = 0; i < n_cand; ++i) {
+          const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
+          own_parallel[i] = i != own && std::abs(f.nx * fo.nx + f.ny * fo.ny + f.nz * fo.nz) > cos_parallel;
         }
       }
       GatePlane g[9];
@@ -283,9 +276,9 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
         // rejected; its box: the cell's rectangle.
         Sums& h = acc.sums[sub];
         h = coarse_.sums[c];
-        minus(h, rejected);
+        h.subtract(rejected);
         for (int i = 0; i < n_cand; ++i)
-          if (i != sub) minus(h, acc.sums[i]);
+          if (i != sub) h.subtract(acc.sums[i]);
         if (h.n > 0) acc.u0[sub] = u_begin, acc.u1[sub] = u_end - 1, acc.v0[sub] = v_begin, acc.v1[sub] = v_end - 1;
       }
       flushCandidates(acc, cand);
@@ -303,7 +296,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       Sums in = cell_aux_[c];
       if (cell_interior_[c]) {
         in = coarse_.sums[c];
-        minus(in, cell_aux_[c]);
+        in.subtract(cell_aux_[c]);
       }
       cell_inliers_[c] = in;
       if (in.n <= 0) continue;

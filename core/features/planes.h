@@ -221,6 +221,11 @@ class PlaneSegmenter {
       for (int i = 0; i < 3; ++i) s[i] += o.s[i];
       for (int i = 0; i < 6; ++i) ss[i] += o.ss[i];
     }
+    void subtract(const Sums& o) {
+      n -= o.n;
+      for (int i = 0; i < 3; ++i) s[i] -= o.s[i];
+      for (int i = 0; i < 6; ++i) ss[i] -= o.ss[i];
+    }
   };
   struct Fit {
     Eigen::Vector3d n, centroid, major;

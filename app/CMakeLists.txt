@@ -4,6 +4,7 @@ add_library(facet_commands STATIC
   commands/cli_common.cpp
   commands/eval_command.cpp
   commands/eval_descriptors_command.cpp
+  commands/eval_recognition_command.cpp
   commands/export_command.cpp
   commands/features_command.cpp
   commands/info_command.cpp
@@ -11,7 +12,7 @@ add_library(facet_commands STATIC
   commands/synth_command.cpp
   $<$<BOOL:${FACET_BUILD_GUI}>:commands/render_command.cpp>
 )
-target_link_libraries(facet_commands PUBLIC facet_core facet_features facet_descriptors facet_eval facet_synth facet_maps CLI11::CLI11
+target_link_libraries(facet_commands PUBLIC facet_core facet_features facet_descriptors facet_recognition facet_eval facet_synth facet_maps CLI11::CLI11
   PRIVATE nlohmann_json::nlohmann_json)
 if(FACET_BUILD_GUI)
   target_link_libraries(facet_commands PUBLIC facet_render)

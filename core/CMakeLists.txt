@@ -69,13 +69,26 @@ add_library(facet_descriptors
 target_link_libraries(facet_descriptors PUBLIC facet_core PRIVATE Threads::Threads)
 target_compile_options(facet_descriptors PRIVATE ${FACET_WARNINGS})
 
+# facet_recognition: local models, hypothesis generation and evaluation
+# (method.md steps 6-9). Core layer: Eigen and OpenCV only.
+add_library(facet_recognition
+  recognition/generation.cpp
+  recognition/map_builder.cpp
+  recognition/model_builder.cpp
+  recognition/recognizer.cpp
+  recognition/scoring.cpp
+)
+target_link_libraries(facet_recognition PUBLIC facet_features facet_descriptors facet_core PRIVATE Threads::Threads)
+target_compile_options(facet_recognition PRIVATE ${FACET_WARNINGS})
+
 # facet_eval: the benchmarks' ground truth and statistics (surface pairs,
 # pruning curves). Core layer.
 add_library(facet_eval
   eval/descriptor_eval.cpp
   eval/pair_sheet.cpp
+  eval/recognition_eval.cpp
   eval/roc.cpp
   eval/surface_pairs.cpp
 )
-target_link_libraries(facet_eval PUBLIC facet_features facet_descriptors facet_synth facet_core PRIVATE Threads::Threads)
+target_link_libraries(facet_eval PUBLIC facet_recognition facet_features facet_descriptors facet_synth facet_core PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(facet_eval PRIVATE ${FACET_WARNINGS})

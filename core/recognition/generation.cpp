@@ -1,0 +1,209 @@
+// Hypothesis generation: seed pairs of surface correspondences in order of
+// rank, the pose from two correspondences, the last DoF by 1-D evidence
+// accumulation (see recognizer.h).
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+#include "core/recognition/recognizer_internal.h"
+
+namespace facet::recognition {
+
+using detail::Pose;
+using detail::PreparedLine;
+using detail::PreparedModel;
+using detail::PreparedSurface;
+using detail::SeedPair;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// Rotation taking the query directions a_k onto the model directions b_k
+// (weighted Kabsch).
+Eigen::Matrix3d kabsch(const Eigen::Vector3d* a, const Eigen::Vector3d* b, const double* w, int n) {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (int k = 0; k < n; ++k) H += w[k] * a[k] * b[k].transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixV() * D * svd.matrixU().transpose();
+}
+
+double normalSigma2(const PreparedSurface& s) { return s.cov_n(0, 0) + s.cov_n(1, 1); }
+
+// Signed distance of surface b's centroid from surface a's plane: a rigid
+// invariant of the pair, as long as the centroids are where the surfaces
+// are (partial views move them, so only the sign of large ones is used).
+double sideOf(const PreparedSurface& a, const PreparedSurface& b) { return a.n.dot(b.c) - a.rho; }
+
+}  // namespace
+
+float Recognizer::Impl::similarityOf(int model, int qi, int mj, double eps) {
+  if (eps <= 0) return 1.f;
+  const PreparedSurface& q = query.surfaces[qi];
+  const PreparedSurface& m = models[model].surfaces[mj];
+  if (!q.descriptor || !m.descriptor) return 1.f;
+  std::vector<float>& cache = similarity[model];
+  const size_t nm = models[model].surfaces.size();
+  if (cache.empty()) {
+    cache.assign(query.surfaces.size() * nm, NAN);
+    similarity_touched.push_back(model);
+  }
+  float& v = cache[size_t(qi) * nm + mj];
+  if (std::isnan(v)) v = descriptors::similarity(*q.descriptor, *m.descriptor);
+  return v;
+}
+
+void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats) {
+  out->clear();
+  const auto& qs = query.surfaces;
+  const int nq = std::min<int>(int(qs.size()), o.seed_surfaces);
+  const double min_angle = o.min_pair_angle_deg * kDeg, floor_angle = o.pair_angle_floor_deg * kDeg;
+  const double floor_n2 = std::pow(o.normal_floor_deg * kDeg, 2), floor_o2 = o.offset_floor_m * o.offset_floor_m;
+  // The query's seed pairs, by rank sum.
+  struct QPair {
+    int i, k;
+    double angle, sigma;
+  };
+  std::vector<std::vector<QPair>> qpairs(size_t(std::max(2 * nq, 1)));
+  for (int i = 0; i < nq; ++i)
+    for (int k = i + 1; k < nq; ++k) {
+      const double angle = std::acos(std::clamp(qs[i].n.dot(qs[k].n), -1.0, 1.0));
+      if (angle < min_angle || angle > M_PI - min_angle) continue;
+      qpairs[size_t(i + k)].push_back({i, k, angle, std::sqrt(normalSigma2(qs[i]) + normalSigma2(qs[k]))});
+    }
+  const int max_rank = int(pairs_by_rank.size()) - 1 + int(qpairs.size()) - 1;
+  const double cos_vote = std::cos(10 * kDeg), sin_cross = std::sin(o.min_pair_angle_deg * kDeg);
+  int attempts = 0;
+  const int max_attempts = 8 * o.max_hypotheses;
+  for (int r = 0; r <= max_rank && int(out->size()) < o.max_hypotheses && attempts < max_attempts; ++r) {
+    for (int rq = 0; rq < int(qpairs.size()) && rq <= r; ++rq) {
+      const int rm = r - rq;
+      if (rm >= int(pairs_by_rank.size())) continue;
+      const auto& group = pairs_by_rank[size_t(rm)];
+      if (group.empty()) continue;
+      for (const QPair& qp : qpairs[size_t(rq)]) {
+        const double window = 3 * (qp.sigma + 0.05) + floor_angle;  // widest any candidate can pass
+        auto lo = std::lower_bound(group.begin(), group.end(), qp.angle - window,
+                                   [](const SeedPair& p, double a) { return p.angle_rad < a; });
+        for (auto it = lo; it != group.end() && it->angle_rad <= qp.angle + window; ++it) {
+          if (int(out->size()) >= o.max_hypotheses || attempts >= max_attempts) break;
+          const SeedPair& mp = *it;
+          const double sig = std::sqrt(qp.sigma * qp.sigma + double(mp.sigma_rad) * mp.sigma_rad);
+          if (std::abs(qp.angle - mp.angle_rad) > 3 * sig + floor_angle) continue;
+          ++stats->candidates;
+          const PreparedModel& M = models[size_t(mp.model)];
+          for (int order = 0; order < 2; ++order) {
+            const int ja = order == 0 ? mp.a : mp.b, jb = order == 0 ? mp.b : mp.a;
+            const PreparedSurface &qa = qs[qp.i], &qb = qs[qp.k];
+            const PreparedSurface &ma = M.surfaces[ja], &mb = M.surfaces[jb];
+            // Which side of the other's plane each centroid lies on.
+            const double s1 = sideOf(qa, qb), s2 = sideOf(ma, mb), s3 = sideOf(qb, qa), s4 = sideOf(mb, ma);
+            if ((std::abs(s1) > 0.3 && std::abs(s2) > 0.3 && (s1 > 0) != (s2 > 0)) ||
+                (std::abs(s3) > 0.3 && std::abs(s4) > 0.3 && (s3 > 0) != (s4 > 0)))
+              continue;
+            if (o.eps_s > 0 && (similarityOf(mp.model, qp.i, ja, o.eps_s) < o.eps_s ||
+                                similarityOf(mp.model, qp.k, jb, o.eps_s) < o.eps_s)) {
+              ++stats->pruned_by_descriptor;
+              continue;
+            }
+            ++attempts;
+            // Rotation from the two normals and their cross product.
+            const Eigen::Vector3d a[3] = {qa.n, qb.n, qa.n.cross(qb.n).normalized()};
+            const Eigen::Vector3d b[3] = {ma.n, mb.n, ma.n.cross(mb.n).normalized()};
+            const double w[3] = {1.0 / (normalSigma2(qa) + normalSigma2(ma) + floor_n2),
+                                 1.0 / (normalSigma2(qb) + normalSigma2(mb) + floor_n2), 0.5};
+            Pose P;
+            P.R = kabsch(a, b, w, 3);
+            // Translation across the intersection line: n_m . t = rho_m - rho_q for both.
+            const double c = ma.n.dot(mb.n);
+            const double d1 = ma.rho - qa.rho, d2 = mb.rho - qb.rho;
+            const double det = 1 - c * c;
+            const double alpha = (d1 - c * d2) / det, beta = (d2 - c * d1) / det;
+            const Eigen::Vector3d t0 = alpha * ma.n + beta * mb.n;
+            const Eigen::Vector3d dir = ma.n.cross(mb.n).normalized();
+            // 1-D evidence accumulation along dir.
+            votes.clear();
+            for (size_t i = 0; i < qs.size(); ++i) {
+              const Eigen::Vector3d nq = P.R * qs[i].n;
+              for (size_t j = 0; j < M.surfaces.size(); ++j) {
+                const PreparedSurface& ms = M.surfaces[j];
+                if (nq.dot(ms.n) < cos_vote) continue;
+                const double nd = ms.n.dot(dir);
+                if (std::abs(nd) < sin_cross) continue;
+                if (o.eps_s > 0 && similarityOf(mp.model, int(i), int(j), o.eps_s) < o.eps_s) continue;
+                const double lambda = (ms.rho - qs[i].rho - ms.n.dot(t0)) / nd;
+                const double var = (qs[i].var_centroid + ms.var_centroid + floor_o2) / (nd * nd);
+                votes.push_back({lambda, var});
+              }
+            }
+            if (o.use_lines)
+              for (const PreparedLine& ql : query.lines) {
+                const Eigen::Vector3d u = P.R * ql.u, m = P.R * ql.mid + t0;
+                for (const PreparedLine& ml : M.lines) {
+                  if (std::abs(u.dot(ml.u)) < cos_vote) continue;
+                  const Eigen::Vector3d pd = dir - ml.u * ml.u.dot(dir);
+                  const double pd2 = pd.squaredNorm();
+                  if (pd2 < sin_cross * sin_cross) continue;
+                  const double lambda = pd.dot(ml.mid - m) / pd2;
+                  const double var = (ql.cov_mid.trace() + ml.cov_mid.trace()) / 3 + floor_o2;
+                  votes.push_back({lambda, var / pd2});
+                }
+              }
+            double lambda = 0;
+            int support = 0;
+            if (!votes.empty()) {
+              double best = -1;
+              for (const auto& v : votes) {
+                double f = 0;
+                for (const auto& u : votes) {
+                  const double s2 = v.sigma2 + u.sigma2, d = v.lambda - u.lambda;
+                  if (d * d < 9 * s2) f += std::exp(-0.5 * d * d / s2) / std::sqrt(s2);
+                }
+                if (f > best) best = f, lambda = v.lambda;
+              }
+              double sw = 0, sl = 0;
+              for (const auto& v : votes) {
+                const double d = v.lambda - lambda, s2 = v.sigma2 + floor_o2;
+                if (d * d > 9 * s2) continue;
+                sw += 1 / v.sigma2, sl += v.lambda / v.sigma2, ++support;
+              }
+              if (sw > 0) lambda = sl / sw;
+            } else {
+              // No evidence: centre the two seeds' extents along the line.
+              auto centreAlong = [&](const PreparedSurface& s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+                const Eigen::Vector3d mid = s.c + s.ex * 0.5 * (s.ext[0] + s.ext[1]) + s.ey * 0.5 * (s.ext[2] + s.ext[3]);
+                return dir.dot(R * mid + t);
+              };
+              const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+              lambda = 0.5 * (centreAlong(ma, I, Eigen::Vector3d::Zero()) - centreAlong(qa, P.R, t0) +
+                              centreAlong(mb, I, Eigen::Vector3d::Zero()) - centreAlong(qb, P.R, t0));
+            }
+            P.t = t0 + lambda * dir;
+            // A near-duplicate of an earlier hypothesis of this model adds nothing.
+            bool dup = false;
+            for (auto h = out->rbegin(); h != out->rend() && !dup; ++h) {
+              if (h->model != mp.model) continue;
+              if ((h->T_model_query.translation() - P.t).norm() < 0.05 &&
+                  Eigen::AngleAxisd(h->T_model_query.linear().transpose() * P.R).angle() < 3 * kDeg)
+                dup = true;
+            }
+            if (dup) continue;
+            Hypothesis hyp;
+            hyp.model = mp.model;
+            hyp.T_model_query.linear() = P.R;
+            hyp.T_model_query.translation() = P.t;
+            hyp.seed_query[0] = qp.i, hyp.seed_query[1] = qp.k;
+            hyp.seed_model[0] = ja, hyp.seed_model[1] = jb;
+            hyp.last_dof_votes = support;
+            hyp.generated_rank = int(out->size());
+            out->push_back(std::move(hyp));
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace facet::recognition

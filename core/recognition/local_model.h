@@ -1,0 +1,95 @@
+// Local models and maps (method.md step 6).
+//
+// A local model is the features of one RGB-D image, or of several images
+// taken from one viewpoint at different viewing angles fused into one frame
+// (a wider field of view): planar surface segments with their (s1, s2, rho)
+// covariance, in-plane extent and colour histogram, and 3-D line segments.
+// A query image becomes a LocalModel too (T_map_model unused), so scene and
+// model features have one type and one set of helpers.
+//
+// A Map is the local models with their poses in the map frame, the camera
+// they were built with and the parameter values used. Storage lives in
+// maps/map_file.h; this header knows nothing of files.
+//
+// Frames: every feature is in its local model's frame ("model" = the
+// camera frame of the model's reference image: x right, y down, z forward,
+// metres). Plane convention as features::PlaneSegment: n . p = rho with n
+// towards the camera, so rho < 0.
+#pragma once
+#include <Eigen/Geometry>
+#include <Eigen/StdVector>
+#include <string>
+#include <vector>
+#include "core/camera.h"
+#include "core/descriptors/histogram.h"
+
+namespace facet::recognition {
+
+struct ModelSurface {
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // unit normal, model frame
+  double rho_m = 0;                              // n . p = rho
+  Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();
+  // S_F: columns are the surface frame's axes in the model frame; z = n,
+  // origin at the centroid.
+  Eigen::Matrix3d R_model_surface = Eigen::Matrix3d::Identity();
+  // Covariance of (s1, s2, rho) as features::PlaneSegment (rad^2, m^2).
+  Eigen::Matrix3d cov_s1_s2_rho = Eigen::Matrix3d::Identity();
+  // In-plane extent about the centroid along S_F's x and y axes (m):
+  // [x_min, x_max, y_min, y_max] of the segment's points.
+  Eigen::Vector4d extent_m = Eigen::Vector4d::Zero();
+  int pixel_count = 0;
+  double area_m2 = 0;
+  // Ranking weight (larger: tried first in hypothesis generation); see
+  // rankSurfaces().
+  double informativeness = 0;
+  descriptors::Histogram descriptor;  // empty: none (prunes nothing)
+};
+
+struct ModelLine {
+  Eigen::Vector3d p0_m = Eigen::Vector3d::Zero(), p1_m = Eigen::Vector3d::Zero();  // model frame
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();                            // unit, p0 -> p1
+  double length_m = 0;
+  Eigen::Matrix3d cov_p0_m2 = Eigen::Matrix3d::Identity(), cov_p1_m2 = Eigen::Matrix3d::Identity();
+  int type = 0;  // features::LineType
+  int support_px = 0;
+};
+
+struct LocalModel {
+  int id = 0;                        // index in its map (stable across save/load)
+  std::string name;                  // the reference image's frame name ("frame-000057")
+  Eigen::Isometry3d T_map_model = Eigen::Isometry3d::Identity();
+  // The images fused into it: their frame names and poses in the model frame
+  // (the first is the reference image, identity).
+  std::vector<std::string> source_frames;
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_model_source;
+  std::string annotation;            // the operator's note (free text)
+  // Surfaces sorted by informativeness (most informative first); lines by length.
+  std::vector<ModelSurface> surfaces;
+  std::vector<ModelLine> lines;
+};
+
+struct Map {
+  PinholeIntrinsics camera;          // the depth camera the local models were built with
+  std::string descriptor;            // descriptor spec name of the surfaces' histograms ("" = none)
+  std::string source;                // the recording it was built from (for messages)
+  // The local models' poses come from ground truth / a trajectory. Without
+  // them T_map_model is identity and only the local model is recognised
+  // (no map pose, no place test across local models).
+  bool poses_known = true;
+  // Parameter values that differ from the registry's defaults when built.
+  std::vector<std::pair<std::string, double>> params;
+  std::vector<LocalModel> models;
+};
+
+// Sorts `surfaces` by informativeness, computed as in the authors' code:
+// with M = sum_j w_j n_j n_j^T over the surfaces (w_j = pixel count), surface
+// i scores w_i / (n_i^T M n_i): a surface whose normal direction is rare
+// ranks high, not merely a large one (a floor among many walls).
+void rankSurfaces(std::vector<ModelSurface>* surfaces);
+
+// The point of a line nearest to p (on the infinite line).
+inline Eigen::Vector3d nearestOnLine(const ModelLine& l, const Eigen::Vector3d& p) {
+  return l.p0_m + l.direction * l.direction.dot(p - l.p0_m);
+}
+
+}  // namespace facet::recognition

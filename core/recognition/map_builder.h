@@ -1,0 +1,45 @@
+// Building a Map from an RGB-D recording: which frames become local models
+// (keyframes by motion when the recording has poses, every N frames
+// otherwise, or a given list), their features, and the fusion of frames
+// taken from one viewpoint into one local model.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+#include "core/keyframes.h"
+#include "core/recognition/local_model.h"
+#include "core/recognition/model_builder.h"
+#include "core/recording.h"
+
+namespace facet::recognition {
+
+struct MapBuildOptions {
+  // auto: keyframes when every frame has a pose, else every_n; keyframes;
+  // every (every_n-th frame); list (`frames`).
+  std::string selection = "auto";
+  KeyframeOptions keyframes;
+  int every_n = 30;
+  std::vector<int> frames;  // selection "list", or a range limit for the others (empty: all)
+  int first = 0, last = -1;  // frame range considered (last -1: to the end)
+  // Selected frames whose camera centres lie within this of the first frame
+  // of the current local model are fused into it (one viewpoint, another
+  // viewing angle; needs poses). 0: never fuse.
+  double fuse_radius_m = 0.05;
+  int threads = 2;
+};
+
+// The frames (indices into rec) the options select, grouped into local
+// models (each group's first frame is the reference). Throws InputError
+// naming the recording when the selection is impossible (keyframes without
+// poses, a listed frame out of range, nothing selected).
+std::vector<std::vector<int>> selectMapFrames(const Recording& rec, const MapBuildOptions& options);
+
+using BuildProgress = std::function<void(size_t done, size_t total)>;
+
+// Processes the selected frames (options.threads at once) and fuses the
+// groups. T_map_model is the reference frame's pose (identity without
+// poses; Map::poses_known says which).
+Map buildMap(const Recording& rec, const FrameProcessorOptions& processing, const MapBuildOptions& options,
+             const BuildProgress& progress = {});
+
+}  // namespace facet::recognition

@@ -1,0 +1,288 @@
+#include "core/recognition/model_builder.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "core/descriptors/descriptor_spec.h"
+
+namespace facet::recognition {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool noDescriptor(const std::string& d) { return d.empty() || d == "none"; }
+
+// Pools two normalised sparse histograms, weighted by their pixel counts.
+descriptors::Histogram poolHistograms(const descriptors::Histogram& a, double wa, const descriptors::Histogram& b,
+                                      double wb) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  descriptors::Histogram out;
+  const double s = wa + wb;
+  const float fa = float(wa / s), fb = float(wb / s);
+  size_t i = 0, j = 0;
+  while (i < a.cells.size() || j < b.cells.size()) {
+    if (j == b.cells.size() || (i < a.cells.size() && a.cells[i] < b.cells[j])) {
+      out.cells.push_back(a.cells[i]), out.weights.push_back(fa * a.weights[i]), ++i;
+    } else if (i == a.cells.size() || b.cells[j] < a.cells[i]) {
+      out.cells.push_back(b.cells[j]), out.weights.push_back(fb * b.weights[j]), ++j;
+    } else {
+      out.cells.push_back(a.cells[i]), out.weights.push_back(fa * a.weights[i] + fb * b.weights[j]), ++i, ++j;
+    }
+  }
+  out.samples = a.samples + b.samples;
+  return out;
+}
+
+// Variance of the plane's position along its normal at point p (the plane's
+// own frame): J(p)^T C J(p) with J = (e1 . p, e2 . p, -1), as planes.cpp.
+double positionVariance(const ModelSurface& s, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d J(s.R_model_surface.col(0).dot(p), s.R_model_surface.col(1).dot(p), -1.0);
+  return std::max(J.dot(s.cov_s1_s2_rho * J), 0.0);
+}
+
+}  // namespace
+
+FrameProcessorOptions frameProcessorOptionsFromParams(const ParamSet& params, const std::string& descriptor) {
+  FrameProcessorOptions o;
+  o.features = features::featureOptionsFromParams(params);
+  o.features.outlines = false;
+  o.features.threads = 1;
+  o.describer = descriptors::describerOptionsFromParams(params);
+  o.descriptor = descriptor;
+  o.max_surfaces = params.getInt("recognition.model_surfaces");
+  o.max_lines = params.getInt("recognition.model_lines");
+  if (!noDescriptor(descriptor)) (void)descriptors::parseDescriptor(descriptor);  // throws on a bad name
+  return o;
+}
+
+FrameProcessor::FrameProcessor(const RgbdCalibration& calib, const FrameProcessorOptions& options)
+    : opt_(options), back_(calib), extractor_(calib.depth, options.features) {
+  opt_.features.outlines = false;
+  if (!noDescriptor(opt_.descriptor))
+    describer_ = std::make_unique<descriptors::SurfaceDescriber>(
+        std::vector<descriptors::DescriptorSpec>{descriptors::parseDescriptor(opt_.descriptor)}, opt_.describer);
+}
+
+LocalModel FrameProcessor::process(const Frame& frame, ProcessingTimes* times) {
+  ProcessingTimes t;
+  auto t0 = std::chrono::steady_clock::now();
+  back_.run(frame.depth_raw, &cloud_);
+  t.back_projection_ms = msSince(t0);
+  extractor_.run(cloud_, frame.color_registered, &feats_);
+  t.planes_ms = feats_.planes_ms;
+  t.lines_ms = feats_.lines_ms;
+  const descriptors::FrameDescriptors* d = nullptr;
+  if (describer_ && !frame.color_registered.empty()) {
+    t0 = std::chrono::steady_clock::now();
+    describer_->run(feats_.planes.labels, int(feats_.planes.segments.size()), frame.color_registered,
+                    frame.color_valid, &descs_);
+    t.descriptors_ms = msSince(t0);
+    d = &descs_;
+  }
+  t0 = std::chrono::steady_clock::now();
+  LocalModel m = makeLocalModel(feats_, d, cloud_, opt_.max_surfaces, opt_.max_lines, &extent_);
+  m.name = frame.info.name;
+  m.source_frames = {frame.info.name};
+  m.T_model_source = {Eigen::Isometry3d::Identity()};
+  t.model_ms = msSince(t0);
+  if (times) *times = t;
+  return m;
+}
+
+LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptors::FrameDescriptors* descs,
+                          const OrganizedCloud& cloud, int max_surfaces, int max_lines,
+                          std::vector<double>* scratch) {
+  const auto& segs = feats.planes.segments;
+  const int n = int(segs.size());
+  std::vector<double> local;
+  std::vector<double>& ext = scratch ? *scratch : local;
+  const double inf = std::numeric_limits<double>::infinity();
+  ext.assign(4 * size_t(n), 0.0);
+  for (int s = 0; s < n; ++s) ext[4 * s] = ext[4 * s + 2] = inf, ext[4 * s + 1] = ext[4 * s + 3] = -inf;
+  // In-plane extents from every 2nd pixel of every 2nd row: the extent is
+  // used with a margin, so a pixel of resolution is plenty.
+  const cv::Mat& labels = feats.planes.labels;
+  if (!labels.empty() && labels.cols == cloud.width && labels.rows == cloud.height) {
+    for (int v = 0; v < labels.rows; v += 2) {
+      const int* row = labels.ptr<int>(v);
+      for (int u = 0; u < labels.cols; u += 2) {
+        const int s = row[u];
+        if (s < 0 || s >= n) continue;
+        const float* p = cloud.at(u, v);
+        const Eigen::Vector3d d(p[0] - segs[s].centroid_camera_m.x(), p[1] - segs[s].centroid_camera_m.y(),
+                                p[2] - segs[s].centroid_camera_m.z());
+        const double x = segs[s].R_camera_segment.col(0).dot(d), y = segs[s].R_camera_segment.col(1).dot(d);
+        double* e = &ext[4 * size_t(s)];
+        e[0] = std::min(e[0], x), e[1] = std::max(e[1], x), e[2] = std::min(e[2], y), e[3] = std::max(e[3], y);
+      }
+    }
+  }
+  LocalModel m;
+  m.surfaces.reserve(n);
+  for (int s = 0; s < n; ++s) {
+    const auto& g = segs[s];
+    ModelSurface ms;
+    ms.n = g.n_camera;
+    ms.rho_m = g.rho_m;
+    ms.centroid_m = g.centroid_camera_m;
+    ms.R_model_surface = g.R_camera_segment;
+    ms.cov_s1_s2_rho = g.cov_s1_s2_rho;
+    const double* e = &ext[4 * size_t(s)];
+    ms.extent_m = e[0] <= e[1] ? Eigen::Vector4d(e[0], e[1], e[2], e[3]) : Eigen::Vector4d::Zero();
+    ms.pixel_count = g.pixel_count;
+    ms.area_m2 = g.area_m2;
+    if (descs && !descs->histograms.empty() && s < int(descs->histograms[0].size()))
+      ms.descriptor = descs->histograms[0][s];
+    if (!ms.n.allFinite() || !ms.cov_s1_s2_rho.allFinite()) continue;
+    m.surfaces.push_back(std::move(ms));
+  }
+  rankSurfaces(&m.surfaces);
+  if (int(m.surfaces.size()) > max_surfaces) m.surfaces.resize(max_surfaces);
+  for (const auto& l : feats.lines.lines) {  // longest first
+    if (int(m.lines.size()) >= max_lines) break;
+    ModelLine ml;
+    ml.p0_m = l.p0_camera_m, ml.p1_m = l.p1_camera_m, ml.direction = l.direction_camera;
+    ml.length_m = l.length_m, ml.cov_p0_m2 = l.cov_p0_m2, ml.cov_p1_m2 = l.cov_p1_m2;
+    ml.type = int(l.type), ml.support_px = l.support_px;
+    if (ml.p0_m.allFinite() && ml.p1_m.allFinite() && ml.length_m > 0) m.lines.push_back(ml);
+  }
+  return m;
+}
+
+void rankSurfaces(std::vector<ModelSurface>* surfaces) {
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (const auto& s : *surfaces) M += double(s.pixel_count) * s.n * s.n.transpose();
+  for (auto& s : *surfaces) {
+    const double d = s.n.dot(M * s.n);
+    s.informativeness = d > 0 ? s.pixel_count / d : 0;
+  }
+  std::stable_sort(surfaces->begin(), surfaces->end(),
+                   [](const ModelSurface& a, const ModelSurface& b) { return a.informativeness > b.informativeness; });
+}
+
+ModelSurface transformSurface(const ModelSurface& s, const Eigen::Isometry3d& T_b_a) {
+  ModelSurface o = s;
+  const Eigen::Matrix3d R = T_b_a.linear();
+  o.n = R * s.n;
+  o.centroid_m = T_b_a * s.centroid_m;
+  o.rho_m = o.n.dot(o.centroid_m);
+  o.R_model_surface = R * s.R_model_surface;
+  // rho is the offset at the frame's origin: moving the origin by -t couples
+  // it to the normal's tilt, rho_b = rho_a + s1 (e1 . t) + s2 (e2 . t).
+  const Eigen::Vector3d t = T_b_a.translation();
+  Eigen::Matrix3d B = Eigen::Matrix3d::Identity();
+  B(2, 0) = o.R_model_surface.col(0).dot(t);
+  B(2, 1) = o.R_model_surface.col(1).dot(t);
+  o.cov_s1_s2_rho = B * s.cov_s1_s2_rho * B.transpose();
+  return o;
+}
+
+ModelLine transformLine(const ModelLine& l, const Eigen::Isometry3d& T_b_a) {
+  ModelLine o = l;
+  const Eigen::Matrix3d R = T_b_a.linear();
+  o.p0_m = T_b_a * l.p0_m, o.p1_m = T_b_a * l.p1_m, o.direction = R * l.direction;
+  o.cov_p0_m2 = R * l.cov_p0_m2 * R.transpose();
+  o.cov_p1_m2 = R * l.cov_p1_m2 * R.transpose();
+  return o;
+}
+
+LocalModel fuseLocalModels(const std::vector<LocalModel>& parts,
+                           const std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>& T_first_part,
+                           int max_surfaces, int max_lines) {
+  LocalModel out;
+  if (parts.empty()) return out;
+  out.name = parts[0].name;
+  out.T_map_model = parts[0].T_map_model;
+  out.annotation = parts[0].annotation;
+  const double kAngleFloor = 2.0 * M_PI / 180, kOffsetFloor = 0.02, kTouch = 0.10;
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const Eigen::Isometry3d T = k < T_first_part.size() ? T_first_part[k] : Eigen::Isometry3d::Identity();
+    for (size_t f = 0; f < parts[k].source_frames.size(); ++f) {
+      out.source_frames.push_back(parts[k].source_frames[f]);
+      out.T_model_source.push_back(T * (f < parts[k].T_model_source.size() ? parts[k].T_model_source[f]
+                                                                              : Eigen::Isometry3d::Identity()));
+    }
+    for (const auto& s0 : parts[k].surfaces) {
+      ModelSurface s = transformSurface(s0, T);
+      bool merged = false;
+      for (auto& o : out.surfaces) {
+        const double angle = std::acos(std::clamp(s.n.dot(o.n), -1.0, 1.0));
+        const double sa = std::sqrt(s.cov_s1_s2_rho(0, 0) + s.cov_s1_s2_rho(1, 1) + o.cov_s1_s2_rho(0, 0) +
+                                    o.cov_s1_s2_rho(1, 1));
+        if (angle > 3 * sa + kAngleFloor) continue;
+        const double e = o.n.dot(s.centroid_m) - o.rho_m;
+        const double ve = positionVariance(o, s.centroid_m) + positionVariance(s, s.centroid_m);
+        if (std::abs(e) > 3 * std::sqrt(ve) + kOffsetFloor) continue;
+        // Overlap in o's plane: s's extent box corners projected into o's frame.
+        const Eigen::Vector3d d = s.centroid_m - o.centroid_m;
+        double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+        for (int c = 0; c < 4; ++c) {
+          const Eigen::Vector3d corner = d + s.R_model_surface.col(0) * s.extent_m[c & 1 ? 1 : 0] +
+                                         s.R_model_surface.col(1) * s.extent_m[c & 2 ? 3 : 2];
+          const double x = o.R_model_surface.col(0).dot(corner), y = o.R_model_surface.col(1).dot(corner);
+          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+        }
+        if (x0 > o.extent_m[1] + kTouch || x1 < o.extent_m[0] - kTouch || y0 > o.extent_m[3] + kTouch ||
+            y1 < o.extent_m[2] - kTouch)
+          continue;
+        o.extent_m = Eigen::Vector4d(std::min(o.extent_m[0], x0), std::max(o.extent_m[1], x1),
+                                     std::min(o.extent_m[2], y0), std::max(o.extent_m[3], y1));
+        o.descriptor = poolHistograms(o.descriptor, o.pixel_count, s.descriptor, s.pixel_count);
+        // The plane of the better-supported view (its covariance is its own);
+        // the union's extent about the kept centroid.
+        if (s.pixel_count > o.pixel_count) {
+          const Eigen::Vector4d ext_in_o = o.extent_m;
+          const Eigen::Vector3d shift = o.centroid_m - s.centroid_m;
+          ModelSurface keep = s;
+          keep.descriptor = o.descriptor;
+          // Re-express the union box in s's axes (conservatively, via its corners).
+          double a0 = std::numeric_limits<double>::infinity(), a1 = -a0, b0 = a0, b1 = -a0;
+          for (int c = 0; c < 4; ++c) {
+            const Eigen::Vector3d corner = shift + o.R_model_surface.col(0) * ext_in_o[c & 1 ? 1 : 0] +
+                                           o.R_model_surface.col(1) * ext_in_o[c & 2 ? 3 : 2];
+            const double x = s.R_model_surface.col(0).dot(corner), y = s.R_model_surface.col(1).dot(corner);
+            a0 = std::min(a0, x), a1 = std::max(a1, x), b0 = std::min(b0, y), b1 = std::max(b1, y);
+          }
+          keep.extent_m = Eigen::Vector4d(a0, a1, b0, b1);
+          keep.pixel_count = s.pixel_count + o.pixel_count;
+          keep.area_m2 = s.area_m2 + o.area_m2;
+          o = keep;
+        } else {
+          o.pixel_count += s.pixel_count;
+          o.area_m2 += s.area_m2;
+        }
+        merged = true;
+        break;
+      }
+      if (!merged) out.surfaces.push_back(s);
+    }
+    for (const auto& l0 : parts[k].lines) {
+      const ModelLine l = transformLine(l0, T);
+      bool dup = false;
+      for (const auto& o : out.lines) {
+        if (std::abs(l.direction.dot(o.direction)) < std::cos(3.0 * M_PI / 180)) continue;
+        const Eigen::Vector3d mid = 0.5 * (l.p0_m + l.p1_m);
+        if ((nearestOnLine(o, mid) - mid).norm() > 0.03) continue;
+        const double s = o.direction.dot(mid - o.p0_m);
+        if (s < -0.05 || s > o.length_m + 0.05) continue;
+        dup = true;
+        break;
+      }
+      if (!dup) out.lines.push_back(l);
+    }
+  }
+  rankSurfaces(&out.surfaces);
+  if (int(out.surfaces.size()) > max_surfaces) out.surfaces.resize(max_surfaces);
+  std::stable_sort(out.lines.begin(), out.lines.end(),
+                   [](const ModelLine& a, const ModelLine& b) { return a.length_m > b.length_m; });
+  if (int(out.lines.size()) > max_lines) out.lines.resize(max_lines);
+  return out;
+}
+
+}  // namespace facet::recognition

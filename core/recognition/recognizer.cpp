@@ -1,0 +1,230 @@
+#include "core/recognition/recognizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/error.h"
+#include "core/recognition/recognizer_internal.h"
+
+namespace facet::recognition {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double rotationDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() / kDeg; }
+
+}  // namespace
+
+void RecognizerOptions::check() const {
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("recognition: ") + what);
+  };
+  need(seed_surfaces >= 2, "seed_surfaces must be at least 2");
+  need(min_pair_angle_deg > 0 && min_pair_angle_deg < 90, "min_pair_angle_deg must be in (0, 90)");
+  need(eps_s >= 0 && eps_s <= 1, "eps_s must be in [0, 1]");
+  need(max_hypotheses >= 1, "max_hypotheses must be at least 1");
+  need(normal_floor_deg >= 0 && offset_floor_m >= 0, "floors must not be negative");
+  need(offset_range_m > 0 && line_range_m > 0, "ranges must be positive");
+  need(keep_top >= 1 && refine_top >= 0, "keep_top must be at least 1");
+}
+
+RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
+  RecognizerOptions o;
+  o.seed_surfaces = p.getInt("recognition.seed_surfaces");
+  o.min_pair_angle_deg = p.get("recognition.min_pair_angle_deg");
+  o.eps_s = p.get("recognition.eps_s");
+  o.max_hypotheses = p.getInt("recognition.max_hypotheses");
+  o.normal_floor_deg = p.get("recognition.normal_floor_deg");
+  o.offset_floor_m = p.get("recognition.offset_floor_m");
+  o.offset_range_m = p.get("recognition.offset_range_m");
+  o.overlap_margin_m = p.get("recognition.overlap_margin_m");
+  o.use_lines = p.getInt("recognition.use_lines") != 0;
+  o.refine_top = p.getInt("recognition.refine_top");
+  o.min_score = p.get("recognition.min_score");
+  o.place_radius_m = p.get("recognition.place_radius_m");
+  o.place_angle_deg = p.get("recognition.place_angle_deg");
+  o.check();
+  return o;
+}
+
+namespace detail {
+
+PreparedModel prepareModel(const LocalModel& m, const RecognizerOptions&) {
+  PreparedModel p;
+  p.surfaces.reserve(m.surfaces.size());
+  for (const auto& s : m.surfaces) {
+    PreparedSurface q;
+    q.n = s.n, q.c = s.centroid_m, q.rho = s.rho_m;
+    q.ex = s.R_model_surface.col(0), q.ey = s.R_model_surface.col(1);
+    q.Rt = s.R_model_surface.transpose();
+    q.cov = s.cov_s1_s2_rho;
+    q.cov_n = s.cov_s1_s2_rho.topLeftCorner<2, 2>();
+    q.ext = s.extent_m;
+    q.descriptor = s.descriptor.empty() ? nullptr : &s.descriptor;
+    q.var_centroid = q.varianceAt(q.c);
+    p.surfaces.push_back(q);
+  }
+  p.lines.reserve(m.lines.size());
+  for (const auto& l : m.lines) {
+    PreparedLine q;
+    q.p0 = l.p0_m, q.p1 = l.p1_m, q.u = l.direction.normalized(), q.mid = 0.5 * (l.p0_m + l.p1_m);
+    q.length = l.length_m;
+    const Eigen::Vector3d a = std::abs(q.u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    q.B.col(0) = q.u.cross(a).normalized();
+    q.B.col(1) = q.u.cross(q.B.col(0));
+    q.cov_mid = 0.25 * (l.cov_p0_m2 + l.cov_p1_m2);
+    const double L2 = std::max(q.length * q.length, 1e-4);
+    q.cov_dir = (l.cov_p0_m2 + l.cov_p1_m2) / L2;
+    p.lines.push_back(q);
+  }
+  return p;
+}
+
+}  // namespace detail
+
+Recognizer::Recognizer(const Map& map, const RecognizerOptions& options)
+    : map_(map), opt_(options), impl_(std::make_unique<Impl>()) {
+  opt_.check();
+  if (map.models.empty()) throw InputError(map.source, "the map has no local models");
+  impl_->models.reserve(map.models.size());
+  for (const auto& m : map.models) impl_->models.push_back(detail::prepareModel(m, opt_));
+  impl_->similarity.resize(map.models.size());
+  const int ns = opt_.seed_surfaces;
+  impl_->pairs_by_rank.assign(size_t(2 * ns), {});
+  const double min_angle = opt_.min_pair_angle_deg * kDeg;
+  for (size_t k = 0; k < impl_->models.size(); ++k) {
+    const auto& s = impl_->models[k].surfaces;
+    const int n = std::min<int>(int(s.size()), ns);
+    for (int a = 0; a < n; ++a)
+      for (int b = a + 1; b < n; ++b) {
+        const double angle = std::acos(std::clamp(s[a].n.dot(s[b].n), -1.0, 1.0));
+        if (angle < min_angle || angle > M_PI - min_angle) continue;
+        const double sigma =
+            std::sqrt(s[a].cov_n(0, 0) + s[a].cov_n(1, 1) + s[b].cov_n(0, 0) + s[b].cov_n(1, 1));
+        impl_->pairs_by_rank[size_t(a + b)].push_back({int(k), a, b, float(angle), float(sigma)});
+      }
+  }
+  for (auto& g : impl_->pairs_by_rank)
+    std::sort(g.begin(), g.end(), [](const detail::SeedPair& x, const detail::SeedPair& y) {
+      return x.angle_rad < y.angle_rad;
+    });
+}
+
+Recognizer::~Recognizer() = default;
+
+RecognitionResult Recognizer::localize(const LocalModel& query) {
+  RecognitionResult res;
+  const auto t_all = std::chrono::steady_clock::now();
+  Impl& I = *impl_;
+  I.query = detail::prepareModel(query, opt_);
+  for (int m : I.similarity_touched) I.similarity[size_t(m)].clear();
+  I.similarity_touched.clear();
+
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<Hypothesis> hyps;
+  I.generate(opt_, &hyps, &res);
+  res.generated = int(hyps.size());
+  res.times.generation_ms = msSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  for (auto& h : hyps) I.evaluate(opt_, &h);
+  std::sort(hyps.begin(), hyps.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+  res.times.evaluation_ms = msSince(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  // Refine the best distinct ones (a duplicate of a refined one would refine to it).
+  int refined = 0;
+  for (size_t k = 0; k < hyps.size() && refined < opt_.refine_top; ++k) {
+    I.refine(opt_, &hyps[k]);
+    ++refined;
+  }
+  std::sort(hyps.begin(), hyps.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+  res.times.refinement_ms = msSince(t0);
+
+  // Representatives: a hypothesis whose map pose is within duplicate_m /
+  // duplicate_deg of a better one (of any local model) is absorbed by it.
+  std::vector<Hypothesis> reps;
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> rep_pose;
+  for (auto& h : hyps) {
+    const Eigen::Isometry3d T = map_.models[size_t(h.model)].T_map_model * h.T_model_query;
+    bool absorbed = false;
+    for (const auto& P : rep_pose)
+      if ((P.translation() - T.translation()).norm() < opt_.duplicate_m &&
+          rotationDeg(P.linear().transpose() * T.linear()) < opt_.duplicate_deg) {
+        absorbed = true;
+        break;
+      }
+    if (absorbed) {
+      ++res.absorbed;
+      continue;
+    }
+    rep_pose.push_back(T);
+    reps.push_back(std::move(h));
+  }
+  if (!reps.empty()) {
+    const double smax = reps.front().score;
+    double z = 0;
+    for (const auto& h : reps) z += std::exp(h.score - smax);
+    for (auto& h : reps) h.posterior = std::exp(h.score - smax) / z;
+  }
+  if (int(reps.size()) > opt_.keep_top) reps.resize(size_t(opt_.keep_top));
+  res.ranked = std::move(reps);
+
+  std::ostringstream why;
+  if (res.ranked.empty()) {
+    res.known = false;
+    why << "no hypothesis: no pair of non-parallel surfaces matched any local model";
+  } else {
+    const Hypothesis& best = res.ranked.front();
+    res.model = best.model;
+    res.T_model_query = best.T_model_query;
+    res.T_map_query = map_.models[size_t(best.model)].T_map_model * best.T_model_query;
+    res.score = best.score;
+    res.posterior = best.posterior;
+    // The place: the local model (any, via the map poses) with an image
+    // nearest to the pose, within the place radius and angle.
+    int place = -1;
+    double place_d = 1e30;
+    for (size_t k = 0; k < map_.models.size(); ++k) {
+      const LocalModel& m = map_.models[k];
+      const Eigen::Isometry3d T_model_query = m.T_map_model.inverse() * res.T_map_query;
+      for (size_t s = 0; s < std::max<size_t>(m.T_model_source.size(), 1); ++s) {
+        const Eigen::Isometry3d T_src = s < m.T_model_source.size() ? m.T_model_source[s] : Eigen::Isometry3d::Identity();
+        const Eigen::Isometry3d T_src_query = T_src.inverse() * T_model_query;
+        const double d = T_src_query.translation().norm();
+        const double axis = std::acos(std::clamp(T_src_query.linear()(2, 2), -1.0, 1.0)) / kDeg;
+        if (opt_.place_radius_m > 0 && d > opt_.place_radius_m) continue;
+        if (opt_.place_angle_deg > 0 && axis > opt_.place_angle_deg) continue;
+        if (d < place_d) place_d = d, place = int(k);
+      }
+    }
+    if (best.score < opt_.min_score) {
+      why << "unknown place: best score " << best.score << " nats is below recognition.min_score = "
+          << opt_.min_score;
+    } else if (place < 0) {
+      why << "unknown place: the best pose is outside every local model's place (farther than "
+          << opt_.place_radius_m << " m or turned more than " << opt_.place_angle_deg << " deg from all images)";
+    } else {
+      res.known = true;
+      if (place != best.model) {
+        res.model = place;
+        res.T_model_query = map_.models[size_t(place)].T_map_model.inverse() * res.T_map_query;
+      }
+      why << "recognised: local model " << map_.models[size_t(res.model)].name << ", score " << best.score
+          << " nats, posterior " << best.posterior;
+    }
+  }
+  res.decision = why.str();
+  res.times.total_ms = msSince(t_all);
+  return res;
+}
+
+}  // namespace facet::recognition

@@ -1,0 +1,93 @@
+// The recogniser's working data (recognizer.cpp, generation.cpp,
+// scoring.cpp): features in the form the inner loops want, pair tables.
+#pragma once
+#include <Eigen/Geometry>
+#include <Eigen/StdVector>
+#include <vector>
+#include "core/recognition/recognizer.h"
+
+namespace facet::recognition::detail {
+
+struct PreparedSurface {
+  Eigen::Vector3d n, c, ex, ey;  // normal, centroid, S_F's in-plane axes
+  double rho = 0;
+  Eigen::Matrix3d Rt;            // R_frame_surface^T
+  Eigen::Matrix3d cov;           // (s1, s2, rho)
+  Eigen::Matrix2d cov_n;         // (s1, s2)
+  double var_centroid = 0;       // position variance along n at the centroid
+  Eigen::Vector4d ext;           // extent about the centroid along ex, ey
+  const descriptors::Histogram* descriptor = nullptr;  // null: none
+  // Position variance along n at point p of this surface's frame.
+  double varianceAt(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d J(ex.dot(p), ey.dot(p), -1.0);
+    return std::max(J.dot(cov * J), 0.0);
+  }
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+struct PreparedLine {
+  Eigen::Vector3d p0, p1, u, mid;
+  double length = 0;
+  Eigen::Matrix<double, 3, 2> B;  // orthonormal basis perpendicular to u
+  Eigen::Matrix3d cov_mid;        // covariance of the midpoint
+  Eigen::Matrix3d cov_dir;        // of the direction (perpendicular part), from the end points
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+struct PreparedModel {
+  std::vector<PreparedSurface, Eigen::aligned_allocator<PreparedSurface>> surfaces;
+  std::vector<PreparedLine, Eigen::aligned_allocator<PreparedLine>> lines;
+};
+
+PreparedModel prepareModel(const LocalModel& m, const RecognizerOptions& o);
+
+// A seed pair of one local model's surfaces (a < b in rank order).
+struct SeedPair {
+  int model;
+  int a, b;
+  float angle_rad;  // between the normals
+  float sigma_rad;  // its standard deviation
+};
+
+// Candidate rotations/translations are built here and then scored.
+struct Pose {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  EIGEN_MAKE_ALIGNED_OPERATOR_NEW
+};
+
+}  // namespace facet::recognition::detail
+
+namespace facet::recognition {
+
+struct Recognizer::Impl {
+  std::vector<detail::PreparedModel> models;
+  // Seed pairs of every model, grouped by rank sum a + b, each group sorted by angle.
+  std::vector<std::vector<detail::SeedPair>> pairs_by_rank;
+  // Scratch per query.
+  detail::PreparedModel query;
+  // Descriptor similarity cache: per model, query surface x model surface
+  // (NaN: not computed yet).
+  std::vector<std::vector<float>> similarity;
+  std::vector<int> similarity_touched;
+  struct Vote {
+    double lambda, sigma2;
+  };
+  std::vector<Vote> votes;
+  struct Candidate {
+    int i, j;
+    double llr;
+    FeatureMatch m;
+  };
+  std::vector<Candidate> cands;
+  std::vector<uint8_t> used_q, used_m;
+
+  float similarityOf(int model, int qi, int mj, double eps);
+  // Generation (generation.cpp): fills `out` with unscored hypotheses.
+  void generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats);
+  // Scoring (scoring.cpp).
+  void evaluate(const RecognizerOptions& o, Hypothesis* h);
+  void refine(const RecognizerOptions& o, Hypothesis* h);
+};
+
+}  // namespace facet::recognition

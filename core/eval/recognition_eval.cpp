@@ -238,7 +238,18 @@ RecognitionDataset evaluateSynthetic(const std::filesystem::path& dir, const Rec
       j.T_world_query = *T;
       const int place = q.at("map_place").get<int>();
       j.positive = place >= 0;
-      if (j.positive) j.correct_models = models_of_place[place];
+      if (j.positive) {
+        // Its place, and (as the 7-Scenes protocol) any local model with an
+        // image within the positive radius of it: places of a room can be near.
+        j.correct_models = models_of_place[place];
+        for (size_t m = 0; m < map.models.size(); ++m)
+          for (const auto& T_src : map.models[m].T_model_source) {
+            const Eigen::Isometry3d K = map.models[m].T_map_model * T_src;
+            if ((K.translation() - T->translation()).norm() <= o.positive_m &&
+                opticalAxisAngleDeg(K, *T) <= o.positive_deg)
+              j.correct_models.insert(int(m));
+          }
+      }
       jobs.push_back(std::move(j));
     }
   } catch (const nlohmann::json::exception& e) {

@@ -18,6 +18,8 @@ using detail::SeedPair;
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+constexpr double kVoteBin = 0.02, kVoteRange = 4.0;
+constexpr int kVoteBins = int(2 * kVoteRange / kVoteBin) + 1;
 
 // Rotation taking the query directions a_k onto the model directions b_k
 // (weighted Kabsch).
@@ -57,6 +59,7 @@ float Recognizer::Impl::similarityOf(int model, int qi, int mj, double eps) {
 
 void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats) {
   out->clear();
+  bins.resize(size_t(kVoteBins));
   const auto& qs = query.surfaces;
   const int nq = std::min<int>(int(qs.size()), o.seed_surfaces);
   const double min_angle = o.min_pair_angle_deg * kDeg, floor_angle = o.pair_angle_floor_deg * kDeg;
@@ -125,16 +128,22 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
             const Eigen::Vector3d dir = ma.n.cross(mb.n).normalized();
             // 1-D evidence accumulation along dir.
             votes.clear();
-            for (size_t i = 0; i < qs.size(); ++i) {
+            // Model planes not parallel to the line; their n . dir and n . t0.
+            model_nd.clear();
+            for (size_t j = 0; j < M.planes.size(); ++j) {
+              const auto& mpl = M.planes[j];
+              const double nd = mpl.nx * dir.x() + mpl.ny * dir.y() + mpl.nz * dir.z();
+              if (std::abs(nd) < sin_cross) continue;
+              model_nd.push_back({int(j), nd, mpl.rho - (mpl.nx * t0.x() + mpl.ny * t0.y() + mpl.nz * t0.z())});
+            }
+            for (size_t i = 0; i < qs.size() && !model_nd.empty(); ++i) {
               const Eigen::Vector3d nq = P.R * qs[i].n;
-              for (size_t j = 0; j < M.surfaces.size(); ++j) {
-                const PreparedSurface& ms = M.surfaces[j];
-                if (nq.dot(ms.n) < cos_vote) continue;
-                const double nd = ms.n.dot(dir);
-                if (std::abs(nd) < sin_cross) continue;
-                if (o.eps_s > 0 && similarityOf(mp.model, int(i), int(j), o.eps_s) < o.eps_s) continue;
-                const double lambda = (ms.rho - qs[i].rho - ms.n.dot(t0)) / nd;
-                const double var = (qs[i].var_centroid + ms.var_centroid + floor_o2) / (nd * nd);
+              for (const auto& mn : model_nd) {
+                const auto& mpl = M.planes[size_t(mn.j)];
+                if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_vote) continue;
+                if (o.eps_s > 0 && similarityOf(mp.model, int(i), mn.j, o.eps_s) < o.eps_s) continue;
+                const double lambda = (mn.rho_minus_t0 - qs[i].rho) / mn.nd;
+                const double var = (qs[i].var_centroid + mpl.var_centroid + floor_o2) / (mn.nd * mn.nd);
                 votes.push_back({lambda, var});
               }
             }
@@ -154,23 +163,31 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
             double lambda = 0;
             int support = 0;
             if (!votes.empty()) {
-              double best = -1;
+              // Gaussian votes into 2 cm bins over +-4 m (each vote's own sigma),
+              // the fullest bin wins, then the weighted mean of the votes within 3 sigma.
+              std::fill(bins.begin(), bins.end(), 0.f);
               for (const auto& v : votes) {
-                double f = 0;
-                for (const auto& u : votes) {
-                  const double s2 = v.sigma2 + u.sigma2, d = v.lambda - u.lambda;
-                  if (d * d < 9 * s2) f += std::exp(-0.5 * d * d / s2) / std::sqrt(s2);
+                const double sigma = std::sqrt(v.sigma2);
+                const int c = int(std::lround((v.lambda + kVoteRange) / kVoteBin));
+                const int half = std::min(int(std::ceil(2.5 * sigma / kVoteBin)), 50);
+                const double inv = 1 / sigma;
+                for (int b = std::max(0, c - half); b <= std::min(kVoteBins - 1, c + half); ++b) {
+                  const double d = (b * kVoteBin - kVoteRange - v.lambda) * inv;
+                  bins[size_t(b)] += float(inv * std::exp(-0.5 * d * d));
                 }
-                if (f > best) best = f, lambda = v.lambda;
               }
+              const int best = int(std::max_element(bins.begin(), bins.end()) - bins.begin());
+              lambda = best * kVoteBin - kVoteRange;
               double sw = 0, sl = 0;
               for (const auto& v : votes) {
-                const double d = v.lambda - lambda, s2 = v.sigma2 + floor_o2;
-                if (d * d > 9 * s2) continue;
+                const double d = v.lambda - lambda;
+                if (d * d > 9 * v.sigma2) continue;
                 sw += 1 / v.sigma2, sl += v.lambda / v.sigma2, ++support;
               }
               if (sw > 0) lambda = sl / sw;
-            } else {
+              else support = 0;
+            }
+            if (support == 0) {
               // No evidence: centre the two seeds' extents along the line.
               auto centreAlong = [&](const PreparedSurface& s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
                 const Eigen::Vector3d mid = s.c + s.ex * 0.5 * (s.ext[0] + s.ext[1]) + s.ey * 0.5 * (s.ext[2] + s.ext[3]);

@@ -71,6 +71,7 @@ PreparedModel prepareModel(const LocalModel& m, const RecognizerOptions&) {
     q.descriptor = s.descriptor.empty() ? nullptr : &s.descriptor;
     q.var_centroid = q.varianceAt(q.c);
     p.surfaces.push_back(q);
+    p.planes.push_back({q.n.x(), q.n.y(), q.n.z(), q.rho, q.var_centroid});
   }
   p.lines.reserve(m.lines.size());
   for (const auto& l : m.lines) {
@@ -189,13 +190,13 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
     res.T_map_query = map_.models[size_t(best.model)].T_map_model * best.T_model_query;
     res.score = best.score;
     res.posterior = best.posterior;
-    // The place: the local model (any, via the map poses) with an image
-    // nearest to the pose, within the place radius and angle.
-    int place = -1;
-    double place_d = 1e30;
-    for (size_t k = 0; k < map_.models.size(); ++k) {
+    // The place: the best hypothesis's local model when one of its images
+    // is within the place radius and angle of the pose; else (maps with
+    // poses) the local model with the nearest such image.
+    auto placeDistance = [&](size_t k) {
       const LocalModel& m = map_.models[k];
       const Eigen::Isometry3d T_model_query = m.T_map_model.inverse() * res.T_map_query;
+      double best_d = -1;
       for (size_t s = 0; s < std::max<size_t>(m.T_model_source.size(), 1); ++s) {
         const Eigen::Isometry3d T_src = s < m.T_model_source.size() ? m.T_model_source[s] : Eigen::Isometry3d::Identity();
         const Eigen::Isometry3d T_src_query = T_src.inverse() * T_model_query;
@@ -203,7 +204,16 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
         const double axis = std::acos(std::clamp(T_src_query.linear()(2, 2), -1.0, 1.0)) / kDeg;
         if (opt_.place_radius_m > 0 && d > opt_.place_radius_m) continue;
         if (opt_.place_angle_deg > 0 && axis > opt_.place_angle_deg) continue;
-        if (d < place_d) place_d = d, place = int(k);
+        if (best_d < 0 || d < best_d) best_d = d;
+      }
+      return best_d;
+    };
+    int place = placeDistance(size_t(best.model)) >= 0 ? best.model : -1;
+    if (place < 0 && map_.poses_known) {
+      double place_d = 1e30;
+      for (size_t k = 0; k < map_.models.size(); ++k) {
+        const double d = placeDistance(k);
+        if (d >= 0 && d < place_d) place_d = d, place = int(k);
       }
     }
     if (best.score < opt_.min_score) {

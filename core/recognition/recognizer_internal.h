@@ -36,6 +36,11 @@ struct PreparedLine {
 
 struct PreparedModel {
   std::vector<PreparedSurface, Eigen::aligned_allocator<PreparedSurface>> surfaces;
+  // The surfaces' (n, rho) and centroid variance packed for the inner loops.
+  struct Plane {
+    double nx, ny, nz, rho, var_centroid;
+  };
+  std::vector<Plane> planes;
   std::vector<PreparedLine, Eigen::aligned_allocator<PreparedLine>> lines;
 };
 
@@ -74,6 +79,12 @@ struct Recognizer::Impl {
     double lambda, sigma2;
   };
   std::vector<Vote> votes;
+  std::vector<float> bins;  // the last DoF's vote accumulator
+  struct ModelND {
+    int j;
+    double nd, rho_minus_t0;
+  };
+  std::vector<ModelND> model_nd;
   struct Candidate {
     int i, j;
     double llr;

@@ -106,9 +106,10 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
   cands.clear();
   for (size_t i = 0; i < qs.size(); ++i) {
     const Eigen::Vector3d nq = R * qs[i].n;
-    for (size_t j = 0; j < M.surfaces.size(); ++j) {
+    for (size_t j = 0; j < M.planes.size(); ++j) {
+      const auto& mpl = M.planes[j];
+      if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_gate) continue;
       const PreparedSurface& ms = M.surfaces[j];
-      if (nq.dot(ms.n) < cos_gate) continue;
       const SurfaceResidual r = surfaceResidual(qs[i], ms, R, t, floor_n2, floor_o2);
       if (r.e * r.e > kChi2_1 * r.v) continue;
       double m2 = 0;

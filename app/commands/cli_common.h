@@ -43,6 +43,10 @@ int runGuarded(const std::function<void()>& body);
 void setExitCode(int code);
 int exitCode();
 
+// --frames "A:B" (B exclusive), "A:" (to the end) or "A" (one frame) of a
+// recording of `size` frames; throws std::invalid_argument naming the flag.
+void parseRange(const std::string& text, size_t size, size_t* a, size_t* b);
+
 // Subcommand registration (one file each).
 void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
@@ -51,5 +55,7 @@ void addParamsCommand(CLI::App& app);
 void addSynthCommand(CLI::App& app);
 void addFeaturesCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
+void addMapCommand(CLI::App& app);
+void addLocalizeCommand(CLI::App& app);
 
 }  // namespace facet::cli

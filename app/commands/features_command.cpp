@@ -31,19 +31,6 @@ struct FeaturesArgs {
   ParamSet params;
 };
 
-// "A:B" (B exclusive), "A:" (to the end) or "A" (one frame).
-void parseRange(const std::string& text, size_t size, size_t* a, size_t* b) {
-  const size_t colon = text.find(':');
-  try {
-    *a = std::stoul(text.substr(0, colon));
-    *b = colon == std::string::npos ? *a + 1 : colon + 1 == text.size() ? size : std::stoul(text.substr(colon + 1));
-  } catch (const std::exception&) {
-    throw std::invalid_argument("--frames: expected A:B, A: or A, got '" + text + "'");
-  }
-  if (*a >= size || *b > size || *a >= *b)
-    throw std::invalid_argument("--frames " + text + " is empty or outside 0:" + std::to_string(size));
-}
-
 void runFeatures(const FeaturesArgs& a) {
   auto rec = openFromFlags(a.path, a.rec, a.calibration, a.params);
   size_t first, last;

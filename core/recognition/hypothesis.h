@@ -22,7 +22,8 @@ struct FeatureMatch {
   float direction_mahal2 = 0;  // squared Mahalanobis distances of the residuals
   float position_mahal2 = 0;
   float similarity = -1;       // descriptor similarity h (surfaces with descriptors), -1 none
-  float llr() const { return direction_llr + position_llr; }
+  float descriptor_llr = 0;    // the appearance term of h (recognizer.h)
+  float llr() const { return direction_llr + position_llr + descriptor_llr; }
 };
 
 struct Hypothesis {
@@ -39,6 +40,11 @@ struct Hypothesis {
   double posterior = 0;    // P(H|Z), normalised over all representatives of all local models
   bool refined = false;
   std::vector<FeatureMatch> surfaces, lines;
+  // Free-space test: model surfaces that the query sees through under this
+  // pose (most of their visible samples lie clearly in front of the query's
+  // nearest reading there), and what that cost in nats (included in score).
+  std::vector<int> contradicted;
+  double free_space_llr = 0;
 };
 
 struct StageTimes {

@@ -43,6 +43,20 @@ struct ModelSurface {
   // rankSurfaces().
   double informativeness = 0;
   descriptors::Histogram descriptor;  // empty: none (prunes nothing)
+  // A few points spread over the segment's pixels, on its plane (model
+  // frame): the free-space test projects them into a query (recognizer.h).
+  std::vector<Eigen::Vector3f> samples_m;
+};
+
+// The nearest depth in each block of an image: what the camera saw through.
+// A point that projects into a block and lies clearly in front of the block's
+// nearest reading would have hidden it (unless the point is gone).
+struct DepthThumbnail {
+  int width = 0, height = 0;  // blocks
+  int block_px = 8;
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // of the block grid (pixel / block_px)
+  std::vector<float> min_depth_m;          // width * height, 0 = no reading in the block
+  bool empty() const { return min_depth_m.empty(); }
 };
 
 struct ModelLine {
@@ -66,6 +80,8 @@ struct LocalModel {
   // Surfaces sorted by informativeness (most informative first); lines by length.
   std::vector<ModelSurface> surfaces;
   std::vector<ModelLine> lines;
+  // Queries only (not stored in maps): the image's depth thumbnail.
+  DepthThumbnail depth;
 };
 
 struct Map {

@@ -87,12 +87,32 @@ LocalModel FrameProcessor::process(const Frame& frame, ProcessingTimes* times) {
   }
   t0 = std::chrono::steady_clock::now();
   LocalModel m = makeLocalModel(feats_, d, cloud_, opt_.max_surfaces, opt_.max_lines, &extent_);
+  makeDepthThumbnail(cloud_, back_.calibration().depth, 8, &m.depth);
   m.name = frame.info.name;
   m.source_frames = {frame.info.name};
   m.T_model_source = {Eigen::Isometry3d::Identity()};
   t.model_ms = msSince(t0);
   if (times) *times = t;
   return m;
+}
+
+void makeDepthThumbnail(const OrganizedCloud& cloud, const PinholeIntrinsics& K, int block_px, DepthThumbnail* out) {
+  out->block_px = block_px;
+  out->width = cloud.width / block_px, out->height = cloud.height / block_px;
+  out->fx = K.fx / block_px, out->fy = K.fy / block_px;
+  // Block (i, j) covers pixels [i b, (i + 1) b): its centre (i + 0.5) b - 0.5.
+  out->cx = (K.cx + 0.5) / block_px - 0.5, out->cy = (K.cy + 0.5) / block_px - 0.5;
+  out->min_depth_m.assign(size_t(out->width) * out->height, 0.f);
+  for (int v = 0; v < out->height * block_px; ++v) {
+    float* row = &out->min_depth_m[size_t(v / block_px) * out->width];
+    const float* p = cloud.at(0, v);
+    for (int u = 0; u < out->width * block_px; ++u, p += 3) {
+      const float z = p[2];
+      if (!(z > 0)) continue;
+      float& m = row[u / block_px];
+      if (m == 0.f || z < m) m = z;
+    }
+  }
 }
 
 LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptors::FrameDescriptors* descs,
@@ -123,6 +143,33 @@ LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptor
       }
     }
   }
+  // Free-space samples: pixels of an 8 px grid, at most kSamples per
+  // segment evenly over its grid pixels, moved onto the segment's plane.
+  constexpr int kGrid = 8, kSamples = 16;
+  std::vector<int> grid_count(size_t(n), 0), taken(size_t(n), 0), seen(size_t(n), 0);
+  std::vector<std::vector<Eigen::Vector3f>> samples(static_cast<size_t>(n));
+  if (!labels.empty() && labels.cols == cloud.width && labels.rows == cloud.height) {
+    for (int pass = 0; pass < 2; ++pass)
+      for (int v = kGrid / 2; v < labels.rows; v += kGrid) {
+        const int* row = labels.ptr<int>(v);
+        for (int u = kGrid / 2; u < labels.cols; u += kGrid) {
+          const int s = row[u];
+          if (s < 0 || s >= n) continue;
+          if (pass == 0) {
+            ++grid_count[size_t(s)];
+            continue;
+          }
+          const int stride = std::max(1, (grid_count[size_t(s)] + kSamples - 1) / kSamples);
+          if (seen[size_t(s)]++ % stride != 0 || taken[size_t(s)] >= kSamples) continue;
+          const float* p = cloud.at(u, v);
+          if (!std::isfinite(p[2])) continue;
+          const Eigen::Vector3d q(p[0], p[1], p[2]);
+          const Eigen::Vector3d on = q - (segs[s].n_camera.dot(q) - segs[s].rho_m) * segs[s].n_camera;
+          samples[size_t(s)].push_back(on.cast<float>());
+          ++taken[size_t(s)];
+        }
+      }
+  }
   LocalModel m;
   m.surfaces.reserve(n);
   for (int s = 0; s < n; ++s) {
@@ -139,6 +186,7 @@ LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptor
     ms.area_m2 = g.area_m2;
     if (descs && !descs->histograms.empty() && s < int(descs->histograms[0].size()))
       ms.descriptor = descs->histograms[0][s];
+    ms.samples_m = std::move(samples[size_t(s)]);
     if (!ms.n.allFinite() || !ms.cov_s1_s2_rho.allFinite()) continue;
     m.surfaces.push_back(std::move(ms));
   }
@@ -180,6 +228,8 @@ ModelSurface transformSurface(const ModelSurface& s, const Eigen::Isometry3d& T_
   B(2, 0) = o.R_model_surface.col(0).dot(t);
   B(2, 1) = o.R_model_surface.col(1).dot(t);
   o.cov_s1_s2_rho = B * s.cov_s1_s2_rho * B.transpose();
+  const Eigen::Isometry3f Tf = T_b_a.cast<float>();
+  for (auto& p : o.samples_m) p = Tf * p;
   return o;
 }
 
@@ -234,6 +284,7 @@ LocalModel fuseLocalModels(const std::vector<LocalModel>& parts,
         o.extent_m = Eigen::Vector4d(std::min(o.extent_m[0], x0), std::max(o.extent_m[1], x1),
                                      std::min(o.extent_m[2], y0), std::max(o.extent_m[3], y1));
         o.descriptor = poolHistograms(o.descriptor, o.pixel_count, s.descriptor, s.pixel_count);
+        o.samples_m.insert(o.samples_m.end(), s.samples_m.begin(), s.samples_m.end());
         // The plane of the better-supported view (its covariance is its own);
         // the union's extent about the kept centroid.
         if (s.pixel_count > o.pixel_count) {
@@ -241,6 +292,7 @@ LocalModel fuseLocalModels(const std::vector<LocalModel>& parts,
           const Eigen::Vector3d shift = o.centroid_m - s.centroid_m;
           ModelSurface keep = s;
           keep.descriptor = o.descriptor;
+          keep.samples_m = o.samples_m;
           // Re-express the union box in s's axes (conservatively, via its corners).
           double a0 = std::numeric_limits<double>::infinity(), a1 = -a0, b0 = a0, b1 = -a0;
           for (int c = 0; c < 4; ++c) {

@@ -60,6 +60,9 @@ LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptor
                           const OrganizedCloud& cloud, int max_surfaces, int max_lines,
                           std::vector<double>* scratch = nullptr);
 
+// The nearest reading of each block_px x block_px block of the cloud.
+void makeDepthThumbnail(const OrganizedCloud& cloud, const PinholeIntrinsics& K, int block_px, DepthThumbnail* out);
+
 // Fuses local models of images taken from (about) one viewpoint into the
 // frame of the first: parts[k] with pose T_first_part[k]. A surface that
 // lies on the plane of an earlier one (normals within 3 sigma + 2 deg,

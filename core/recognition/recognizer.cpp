@@ -47,6 +47,8 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
   o.offset_range_m = p.get("recognition.offset_range_m");
   o.overlap_margin_m = p.get("recognition.overlap_margin_m");
   o.use_lines = p.getInt("recognition.use_lines") != 0;
+  o.free_space_nats = p.get("recognition.free_space_nats");
+  o.descriptor_weight = p.get("recognition.descriptor_weight");
   o.refine_top = p.getInt("recognition.refine_top");
   o.min_score = p.get("recognition.min_score");
   o.place_radius_m = p.get("recognition.place_radius_m");
@@ -69,6 +71,7 @@ PreparedModel prepareModel(const LocalModel& m, const RecognizerOptions&) {
     q.cov_n = s.cov_s1_s2_rho.topLeftCorner<2, 2>();
     q.ext = s.extent_m;
     q.descriptor = s.descriptor.empty() ? nullptr : &s.descriptor;
+    q.samples = &s.samples_m;
     q.var_centroid = q.varianceAt(q.c);
     p.surfaces.push_back(q);
     p.planes.push_back({q.n.x(), q.n.y(), q.n.z(), q.rho, q.var_centroid});
@@ -126,6 +129,7 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
   const auto t_all = std::chrono::steady_clock::now();
   Impl& I = *impl_;
   I.query = detail::prepareModel(query, opt_);
+  I.query_depth = query.depth.empty() ? nullptr : &query.depth;
   for (int m : I.similarity_touched) I.similarity[size_t(m)].clear();
   I.similarity_touched.clear();
 

@@ -50,6 +50,14 @@ struct RecognizerOptions {
   double line_range_m = 2.0;       // an unmatched line's position: uniform over this squared
   double overlap_margin_m = 0.15;  // matched surfaces' extents must overlap within this
   bool use_lines = true;
+  // Free-space test (needs the query's depth thumbnail): each model surface
+  // the query sees through costs this many nats. 0: off.
+  double free_space_nats = 10;
+  // Appearance term of a matched surface pair with descriptor similarity h:
+  // descriptor_weight * clamp(6 (h - 0.42), -2, 3) nats, a piecewise-linear
+  // fit of log p(h | same surface) / p(h | another) measured by `facet eval
+  // descriptors` (HSV16S; 7-Scenes and synthetic agree within ~1 nat). 0: off.
+  double descriptor_weight = 1;
   int refine_top = 8;
   int keep_top = 20;               // hypotheses kept in the result
   double duplicate_m = 0.2, duplicate_deg = 10;  // representatives: nearer ones are absorbed

@@ -17,6 +17,7 @@ struct PreparedSurface {
   double var_centroid = 0;       // position variance along n at the centroid
   Eigen::Vector4d ext;           // extent about the centroid along ex, ey
   const descriptors::Histogram* descriptor = nullptr;  // null: none
+  const std::vector<Eigen::Vector3f>* samples = nullptr;
   // Position variance along n at point p of this surface's frame.
   double varianceAt(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d J(ex.dot(p), ey.dot(p), -1.0);
@@ -71,6 +72,7 @@ struct Recognizer::Impl {
   std::vector<std::vector<detail::SeedPair>> pairs_by_rank;
   // Scratch per query.
   detail::PreparedModel query;
+  const DepthThumbnail* query_depth = nullptr;
   // Descriptor similarity cache: per model, query surface x model surface
   // (NaN: not computed yet).
   std::vector<std::vector<float>> similarity;
@@ -99,6 +101,8 @@ struct Recognizer::Impl {
   // Scoring (scoring.cpp).
   void evaluate(const RecognizerOptions& o, Hypothesis* h);
   void refine(const RecognizerOptions& o, Hypothesis* h);
+  // The free-space test's penalty (<= 0) and the contradicted model surfaces.
+  double freeSpace(const RecognizerOptions& o, const Hypothesis& h, std::vector<int>* contradicted) const;
 };
 
 }  // namespace facet::recognition

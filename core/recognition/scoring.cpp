@@ -118,7 +118,7 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
       if (!overlaps(qs[i], R, t, ms, o.overlap_margin_m)) continue;
       float sim = -1;
       if (qs[i].descriptor && ms.descriptor) {
-        sim = similarityOf(h->model, int(i), int(j), o.eps_s > 0 ? o.eps_s : 1);
+        sim = similarityOf(h->model, int(i), int(j), 1);
         if (o.eps_s > 0 && sim < o.eps_s) continue;
       }
       FeatureMatch fm;
@@ -127,6 +127,8 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
       fm.position_llr = float(-0.5 * r.e * r.e / r.v - 0.5 * (kLog2Pi + std::log(r.v)) + ln_offset_range);
       fm.direction_mahal2 = float(m2), fm.position_mahal2 = float(r.e * r.e / r.v);
       fm.similarity = sim;
+      if (sim >= 0 && o.descriptor_weight > 0)
+        fm.descriptor_llr = float(o.descriptor_weight * std::clamp(6.0 * (sim - 0.42), -2.0, 3.0));
       const double llr = fm.llr();
       if (llr > 0) cands.push_back({int(i), int(j), llr, fm});
     }
@@ -177,7 +179,43 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
     }
     score += assign(query.lines.size(), M.lines.size(), &h->lines);
   }
-  h->score = score;
+  h->free_space_llr = o.free_space_nats > 0 ? freeSpace(o, *h, &h->contradicted) : 0;
+  if (o.free_space_nats <= 0) h->contradicted.clear();
+  h->score = score + h->free_space_llr;
+}
+
+double Recognizer::Impl::freeSpace(const RecognizerOptions& o, const Hypothesis& h,
+                                   std::vector<int>* contradicted) const {
+  contradicted->clear();
+  if (!query_depth) return 0;
+  const DepthThumbnail& D = *query_depth;
+  const PreparedModel& M = models[size_t(h.model)];
+  // Model points into the query frame: p_q = R^T (p_m - t).
+  const Eigen::Matrix3f Rt = h.T_model_query.linear().transpose().cast<float>();
+  const Eigen::Vector3f tq = -(Rt * h.T_model_query.translation().cast<float>());
+  for (size_t j = 0; j < M.surfaces.size(); ++j) {
+    const PreparedSurface& s = M.surfaces[j];
+    if (!s.samples || s.samples->size() < 4) continue;
+    // Facing away from the query camera: it cannot be seen, nor seen through.
+    const Eigen::Vector3f c = Rt * s.c.cast<float>() + tq, n = Rt * s.n.cast<float>();
+    if (n.dot(c) > 0) continue;
+    int visible = 0, through = 0;
+    for (const Eigen::Vector3f& pm : *s.samples) {
+      const Eigen::Vector3f p = Rt * pm + tq;
+      if (p.z() < 0.3f) continue;
+      const int u = int(std::lround(D.fx * p.x() / p.z() + D.cx)), v = int(std::lround(D.fy * p.y() / p.z() + D.cy));
+      if (u < 0 || v < 0 || u >= D.width || v >= D.height) continue;
+      const float d = D.min_depth_m[size_t(v) * D.width + u];
+      if (d <= 0) continue;
+      ++visible;
+      // Clearly behind the sample: a few sigma of Kinect depth plus the
+      // block's spread and the pose's own error.
+      const float margin = 0.08f + 0.01f * p.z() * p.z();
+      through += d > p.z() + margin;
+    }
+    if (visible >= 4 && 2 * through > visible) contradicted->push_back(int(j));
+  }
+  return -o.free_space_nats * double(contradicted->size());
 }
 
 void Recognizer::Impl::refine(const RecognizerOptions& o, Hypothesis* h) {

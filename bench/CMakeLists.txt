@@ -23,3 +23,11 @@ target_link_libraries(facet_descriptors_bench PRIVATE facet_descriptors facet_fe
 target_compile_definitions(facet_descriptors_bench PRIVATE FACET_DATA_DIR="${FACET_DATA_DIR}"
                            FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(facet_descriptors_bench PRIVATE ${FACET_WARNINGS})
+
+# Place recognition per query on the 7-Scenes protocol (localisation alone,
+# image processing + localisation, 15 vs 500 local models, the map build).
+add_executable(facet_recognition_bench recognition_bench.cpp)
+target_link_libraries(facet_recognition_bench PRIVATE facet_recognition facet_eval facet_core benchmark::benchmark_main)
+target_compile_definitions(facet_recognition_bench PRIVATE FACET_DATA_DIR="${FACET_DATA_DIR}"
+                           FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(facet_recognition_bench PRIVATE ${FACET_WARNINGS})

@@ -46,13 +46,18 @@ if(FACET_FUZZ)
   target_compile_options(facet_core_fuzz PRIVATE -fsanitize=fuzzer-no-link ${FACET_FUZZ_FLAGS})
 
   set(FACET_FUZZ_TARGETS tum_list tum_trajectory pose_matrix intrinsics_matrix redwood_log
-                         open3d_json calibration_json image descriptor_name)
+                         open3d_json calibration_json image descriptor_name map_file)
   set(_fuzz_executables)
   foreach(t IN LISTS FACET_FUZZ_TARGETS)
     add_executable(fuzz_${t} fuzz/fuzz_${t}.cpp)
     if(t STREQUAL "descriptor_name")
       # Not in facet_core: compile the one source it needs, instrumented.
       target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
+    elseif(t STREQUAL "map_file")
+      # facet_maps is not instrumented: compile the reader and the descriptor
+      # names it checks into the target.
+      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/maps/map_file.cpp
+                                       ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
     endif()
     target_link_libraries(fuzz_${t} PRIVATE facet_core_fuzz)
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer ${FACET_FUZZ_FLAGS})

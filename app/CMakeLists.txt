@@ -8,6 +8,8 @@ add_library(facet_commands STATIC
   commands/export_command.cpp
   commands/features_command.cpp
   commands/info_command.cpp
+  commands/localize_command.cpp
+  commands/map_command.cpp
   commands/params_command.cpp
   commands/synth_command.cpp
   $<$<BOOL:${FACET_BUILD_GUI}>:commands/render_command.cpp>

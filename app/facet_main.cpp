@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   facet::cli::addSynthCommand(app);
   facet::cli::addFeaturesCommand(app);
   facet::cli::addEvalCommand(app);
+  facet::cli::addMapCommand(app);
+  facet::cli::addLocalizeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

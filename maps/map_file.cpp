@@ -139,6 +139,8 @@ class Checker {
                        std::to_string(h.weights.size()) + " weights");
     if (!fitsU32(h.cells.size())) bad(where(), "histogram has more than 2^32 cells");
     if (h.samples < 0) bad(where(), "histogram sample count " + std::to_string(h.samples) + " is negative");
+    for (const Eigen::Vector3f& p : s.samples_m)
+      if (!p.allFinite()) bad(where(), "a free-space sample is not finite");
     if (!h.cells.empty() && descriptor_cells_ == 0)
       bad(where(), "has a histogram but the map names no descriptor");
     for (size_t i = 0; i < h.cells.size(); ++i) {
@@ -179,6 +181,7 @@ void encodePayload(const Map& map, fmt::ByteWriter& w) {
   for (double v : {map.camera.fx, map.camera.fy, map.camera.cx, map.camera.cy}) w.f64(v);
   w.str(map.descriptor);
   w.str(map.source);
+  w.u8(map.poses_known ? 1 : 0);
   w.u32(uint32_t(map.params.size()));
   for (const auto& [param, value] : map.params) w.str(param), w.f64(value);
   w.u32(uint32_t(map.models.size()));
@@ -209,6 +212,8 @@ void encodePayload(const Map& map, fmt::ByteWriter& w) {
       w.u32(uint32_t(cells));
       for (size_t i = 0; i < cells; ++i) w.u32(h.cells[i]);
       for (size_t i = 0; i < cells; ++i) w.f32(h.weights[i]);
+      w.u32(uint32_t(s.samples_m.size()));
+      for (const Eigen::Vector3f& p : s.samples_m) w.f32(p.x()), w.f32(p.y()), w.f32(p.z());
     }
     w.u32(uint32_t(lm.lines.size()));
     for (const ModelLine& l : lm.lines) {
@@ -244,6 +249,12 @@ ModelSurface decodeSurface(fmt::ByteReader& r) {
   h.weights.resize(cells);
   for (uint32_t& c : h.cells) c = r.u32();
   for (float& v : h.weights) v = r.f32();
+  const uint32_t samples = r.count(fmt::kSampleBytes, "free-space samples");
+  s.samples_m.resize(samples);
+  for (Eigen::Vector3f& p : s.samples_m) {
+    const float x = r.f32(), y = r.f32(), z = r.f32();
+    p = Eigen::Vector3f(x, y, z);
+  }
   return s;
 }
 
@@ -270,6 +281,9 @@ Map decodePayload(std::string_view payload, const std::string& name) {
   r.setContext("the map");
   map.descriptor = r.str("descriptor name");
   map.source = r.str("source");
+  const uint8_t poses = r.u8();
+  if (poses > 1) r.fail("poses_known is " + std::to_string(poses) + ", not 0 or 1");
+  map.poses_known = poses == 1;
   const uint32_t params = r.count(fmt::kParamMinBytes, "parameters");
   map.params.reserve(params);
   for (uint32_t i = 0; i < params; ++i) {

@@ -22,6 +22,7 @@
 //   camera      i32 width, i32 height, f64 fx, f64 fy, f64 cx, f64 cy   (pixels)
 //   str         descriptor spec name of the histograms ("" = none)
 //   str         source (the recording the map was built from)
+//   u8          poses_known (0 or 1)
 //   u32 N, then N params:   str name, f64 value
 //   u32 M, then M local models:
 //     i32       id (equals its index)
@@ -33,6 +34,7 @@
 //       f64 x3 n, f64 rho_m, f64 x3 centroid_m, mat3 R_model_surface, mat3 cov_s1_s2_rho,
 //       f64 x4 extent_m, i32 pixel_count, f64 area_m2, f64 informativeness,
 //       histogram: i32 samples, u32 C, C x u32 cells (strictly increasing), C x f32 weights
+//       u32 P, then P free-space samples: f32 x3 (model frame, m)
 //     u32 L, then L lines:
 //       f64 x3 p0_m, f64 x3 p1_m, f64 x3 direction, f64 length_m, mat3 cov_p0_m2,
 //       mat3 cov_p1_m2, i32 type (features::LineType), i32 support_px

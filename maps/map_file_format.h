@@ -24,7 +24,8 @@ inline constexpr uint64_t kParamMinBytes = 4 + 8;  // empty name, value
 inline constexpr uint64_t kPoseBytes = 12 * sizeof(double);
 inline constexpr uint64_t kSourceMinBytes = 4 + kPoseBytes;  // empty name, pose
 inline constexpr uint64_t kModelMinBytes = 4 + 4 + kPoseBytes + 4 + 4 + 4 + 4;
-inline constexpr uint64_t kSurfaceMinBytes = 31 * 8 + 4 + 4 + 4;  // 31 f64, pixels, empty histogram
+inline constexpr uint64_t kSurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4;  // 31 f64, pixels, empty histogram, no samples
+inline constexpr uint64_t kSampleBytes = 3 * 4;                        // f32 x3
 inline constexpr uint64_t kCellBytes = 4 + 4;                     // u32 cell + f32 weight
 inline constexpr uint64_t kLineBytes = 28 * 8 + 4 + 4;
 
@@ -53,6 +54,7 @@ inline uint32_t crc32(const void* data, size_t size, uint32_t crc = 0) {
 class ByteWriter {
  public:
   explicit ByteWriter(std::string* out) : out_(out) {}
+  void u8(uint8_t v) { le(v, 1); }
   void u32(uint32_t v) { le(v, 4); }
   void i32(int32_t v) { le(static_cast<uint32_t>(v), 4); }
   void u64(uint64_t v) { le(v, 8); }
@@ -91,6 +93,7 @@ class ByteWriter {
 class ByteReader {
  public:
   ByteReader(std::string_view bytes, const std::string& name) : bytes_(bytes), name_(name) {}
+  uint8_t u8() { return static_cast<uint8_t>(le(1)); }
   uint32_t u32() { return static_cast<uint32_t>(le(4)); }
   int32_t i32() {
     const uint32_t u = u32();

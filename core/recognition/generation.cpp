@@ -160,11 +160,13 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
                   votes.push_back({lambda, var / pd2});
                 }
               }
-            double lambda = 0;
-            int support = 0;
+            // Up to two values of the last DoF: the fullest bin and, when the
+            // votes split (a repeated structure along the line), the fullest
+            // bin clear of the first holding at least half its weight.
+            double lambdas[2] = {0, 0};
+            int supports[2] = {0, 0}, n_lambda = 0;
             if (!votes.empty()) {
-              // Gaussian votes into 2 cm bins over +-4 m (each vote's own sigma),
-              // the fullest bin wins, then the weighted mean of the votes within 3 sigma.
+              // Gaussian votes into 2 cm bins over +-4 m (each vote's own sigma).
               std::fill(bins.begin(), bins.end(), 0.f);
               for (const auto& v : votes) {
                 const double sigma = std::sqrt(v.sigma2);
@@ -177,45 +179,59 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
                 }
               }
               const int best = int(std::max_element(bins.begin(), bins.end()) - bins.begin());
-              lambda = best * kVoteBin - kVoteRange;
-              double sw = 0, sl = 0;
-              for (const auto& v : votes) {
-                const double d = v.lambda - lambda;
-                if (d * d > 9 * v.sigma2) continue;
-                sw += 1 / v.sigma2, sl += v.lambda / v.sigma2, ++support;
+              int second = -1;
+              const int clear = int(0.15 / kVoteBin);
+              for (int b = 0; b < kVoteBins; ++b)
+                if (std::abs(b - best) > clear && bins[size_t(b)] >= 0.5f * bins[size_t(best)] &&
+                    (second < 0 || bins[size_t(b)] > bins[size_t(second)]))
+                  second = b;
+              for (int peak : {best, second}) {
+                if (peak < 0) continue;
+                // The weighted mean of the votes within 3 sigma of the peak.
+                const double l0 = peak * kVoteBin - kVoteRange;
+                double sw = 0, sl = 0;
+                int support = 0;
+                for (const auto& v : votes) {
+                  const double d = v.lambda - l0;
+                  if (d * d > 9 * v.sigma2) continue;
+                  sw += 1 / v.sigma2, sl += v.lambda / v.sigma2, ++support;
+                }
+                if (sw <= 0) continue;
+                lambdas[n_lambda] = sl / sw, supports[n_lambda] = support, ++n_lambda;
               }
-              if (sw > 0) lambda = sl / sw;
-              else support = 0;
             }
-            if (support == 0) {
+            if (n_lambda == 0) {
               // No evidence: centre the two seeds' extents along the line.
               auto centreAlong = [&](const PreparedSurface& s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
                 const Eigen::Vector3d mid = s.c + s.ex * 0.5 * (s.ext[0] + s.ext[1]) + s.ey * 0.5 * (s.ext[2] + s.ext[3]);
                 return dir.dot(R * mid + t);
               };
               const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-              lambda = 0.5 * (centreAlong(ma, I, Eigen::Vector3d::Zero()) - centreAlong(qa, P.R, t0) +
-                              centreAlong(mb, I, Eigen::Vector3d::Zero()) - centreAlong(qb, P.R, t0));
+              lambdas[0] = 0.5 * (centreAlong(ma, I, Eigen::Vector3d::Zero()) - centreAlong(qa, P.R, t0) +
+                                  centreAlong(mb, I, Eigen::Vector3d::Zero()) - centreAlong(qb, P.R, t0));
+              n_lambda = 1;
             }
-            P.t = t0 + lambda * dir;
-            // A near-duplicate of an earlier hypothesis of this model adds nothing.
-            bool dup = false;
-            for (auto h = out->rbegin(); h != out->rend() && !dup; ++h) {
-              if (h->model != mp.model) continue;
-              if ((h->T_model_query.translation() - P.t).norm() < 0.05 &&
-                  Eigen::AngleAxisd(h->T_model_query.linear().transpose() * P.R).angle() < 3 * kDeg)
-                dup = true;
+            for (int li = 0; li < n_lambda && int(out->size()) < o.max_hypotheses; ++li) {
+              P.t = t0 + lambdas[li] * dir;
+              // A near-duplicate of an earlier hypothesis of this model adds nothing.
+              bool dup = false;
+              for (auto h = out->rbegin(); h != out->rend() && !dup; ++h) {
+                if (h->model != mp.model) continue;
+                if ((h->T_model_query.translation() - P.t).norm() < 0.05 &&
+                    Eigen::AngleAxisd(h->T_model_query.linear().transpose() * P.R).angle() < 3 * kDeg)
+                  dup = true;
+              }
+              if (dup) continue;
+              Hypothesis hyp;
+              hyp.model = mp.model;
+              hyp.T_model_query.linear() = P.R;
+              hyp.T_model_query.translation() = P.t;
+              hyp.seed_query[0] = qp.i, hyp.seed_query[1] = qp.k;
+              hyp.seed_model[0] = ja, hyp.seed_model[1] = jb;
+              hyp.last_dof_votes = supports[li];
+              hyp.generated_rank = int(out->size());
+              out->push_back(std::move(hyp));
             }
-            if (dup) continue;
-            Hypothesis hyp;
-            hyp.model = mp.model;
-            hyp.T_model_query.linear() = P.R;
-            hyp.T_model_query.translation() = P.t;
-            hyp.seed_query[0] = qp.i, hyp.seed_query[1] = qp.k;
-            hyp.seed_model[0] = ja, hyp.seed_model[1] = jb;
-            hyp.last_dof_votes = support;
-            hyp.generated_rank = int(out->size());
-            out->push_back(std::move(hyp));
           }
         }
       }

@@ -20,16 +20,23 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kVoteBin = 0.02, kVoteRange = 4.0;
 constexpr int kVoteBins = int(2 * kVoteRange / kVoteBin) + 1;
+// trace(R) = 1 + 2 cos(angle): rotations closer than 3 deg.
+const double kCos3DegTrace = 1 + 2 * std::cos(3 * kDeg);
 
-// Rotation taking the query directions a_k onto the model directions b_k
-// (weighted Kabsch).
-Eigen::Matrix3d kabsch(const Eigen::Vector3d* a, const Eigen::Vector3d* b, const double* w, int n) {
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (int k = 0; k < n; ++k) H += w[k] * a[k] * b[k].transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return svd.matrixV() * D * svd.matrixU().transpose();
+// The rotation taking the query normals (a1, a2) onto the model normals
+// (b1, b2): it maps the bisector frame of one pair onto the other's, so the
+// angle mismatch of the pairs is split evenly between both normals (the
+// least-squares answer for equal weights, without an SVD).
+Eigen::Matrix3d alignPair(const Eigen::Vector3d& a1, const Eigen::Vector3d& a2, const Eigen::Vector3d& b1,
+                          const Eigen::Vector3d& b2) {
+  auto frame = [](const Eigen::Vector3d& n1, const Eigen::Vector3d& n2) {
+    Eigen::Matrix3d E;
+    E.col(0) = (n1 + n2).normalized();
+    E.col(1) = (n1 - n2).normalized();
+    E.col(2) = E.col(0).cross(E.col(1));
+    return E;
+  };
+  return frame(b1, b2) * frame(a1, a2).transpose();
 }
 
 double normalSigma2(const PreparedSurface& s) { return s.cov_n(0, 0) + s.cov_n(1, 1); }
@@ -60,10 +67,13 @@ float Recognizer::Impl::similarityOf(int model, int qi, int mj, double eps) {
 void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats) {
   out->clear();
   bins.resize(size_t(kVoteBins));
+  for (int m : models_with_poses) poses_of_model[size_t(m)].clear();
+  models_with_poses.clear();
+  poses_of_model.resize(models.size());
   const auto& qs = query.surfaces;
   const int nq = std::min<int>(int(qs.size()), o.seed_surfaces);
   const double min_angle = o.min_pair_angle_deg * kDeg, floor_angle = o.pair_angle_floor_deg * kDeg;
-  const double floor_n2 = std::pow(o.normal_floor_deg * kDeg, 2), floor_o2 = o.offset_floor_m * o.offset_floor_m;
+  const double floor_o2 = o.offset_floor_m * o.offset_floor_m;
   // The query's seed pairs, by rank sum.
   struct QPair {
     int i, k;
@@ -112,13 +122,8 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
               continue;
             }
             ++attempts;
-            // Rotation from the two normals and their cross product.
-            const Eigen::Vector3d a[3] = {qa.n, qb.n, qa.n.cross(qb.n).normalized()};
-            const Eigen::Vector3d b[3] = {ma.n, mb.n, ma.n.cross(mb.n).normalized()};
-            const double w[3] = {1.0 / (normalSigma2(qa) + normalSigma2(ma) + floor_n2),
-                                 1.0 / (normalSigma2(qb) + normalSigma2(mb) + floor_n2), 0.5};
             Pose P;
-            P.R = kabsch(a, b, w, 3);
+            P.R = alignPair(qa.n, qb.n, ma.n, mb.n);
             // Translation across the intersection line: n_m . t = rho_m - rho_q for both.
             const double c = ma.n.dot(mb.n);
             const double d1 = ma.rho - qa.rho, d2 = mb.rho - qb.rho;
@@ -173,9 +178,15 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
                 const int c = int(std::lround((v.lambda + kVoteRange) / kVoteBin));
                 const int half = std::min(int(std::ceil(2.5 * sigma / kVoteBin)), 50);
                 const double inv = 1 / sigma;
-                for (int b = std::max(0, c - half); b <= std::min(kVoteBins - 1, c + half); ++b) {
-                  const double d = (b * kVoteBin - kVoteRange - v.lambda) * inv;
-                  bins[size_t(b)] += float(inv * std::exp(-0.5 * d * d));
+                // exp(-x^2/2) along x_k = x_0 + k dx by two products a bin:
+                // g_{k+1} = g_k r_k, r_{k+1} = r_k exp(-dx^2).
+                const int b0 = std::max(0, c - half), b1 = std::min(kVoteBins - 1, c + half);
+                const double x0 = (b0 * kVoteBin - kVoteRange - v.lambda) * inv, dx = kVoteBin * inv;
+                double g = std::exp(-0.5 * x0 * x0), r = std::exp(-x0 * dx - 0.5 * dx * dx);
+                const double q = std::exp(-dx * dx);
+                for (int b = b0; b <= b1; ++b) {
+                  bins[size_t(b)] += float(inv * g);
+                  g *= r, r *= q;
                 }
               }
               const int best = int(std::max_element(bins.begin(), bins.end()) - bins.begin());
@@ -215,13 +226,15 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
               P.t = t0 + lambdas[li] * dir;
               // A near-duplicate of an earlier hypothesis of this model adds nothing.
               bool dup = false;
-              for (auto h = out->rbegin(); h != out->rend() && !dup; ++h) {
-                if (h->model != mp.model) continue;
-                if ((h->T_model_query.translation() - P.t).norm() < 0.05 &&
-                    Eigen::AngleAxisd(h->T_model_query.linear().transpose() * P.R).angle() < 3 * kDeg)
+              auto& mine = poses_of_model[size_t(mp.model)];
+              for (const detail::Pose& e : mine)
+                if ((e.t - P.t).squaredNorm() < 0.05 * 0.05 && (e.R.transpose() * P.R).trace() > kCos3DegTrace) {
                   dup = true;
-              }
+                  break;
+                }
               if (dup) continue;
+              if (mine.empty()) models_with_poses.push_back(mp.model);
+              mine.push_back(P);
               Hypothesis hyp;
               hyp.model = mp.model;
               hyp.T_model_query.linear() = P.R;

@@ -47,9 +47,11 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
   o.offset_range_m = p.get("recognition.offset_range_m");
   o.overlap_margin_m = p.get("recognition.overlap_margin_m");
   o.use_lines = p.getInt("recognition.use_lines") != 0;
+  o.line_weight = p.get("recognition.line_weight");
   o.free_space_nats = p.get("recognition.free_space_nats");
   o.descriptor_weight = p.get("recognition.descriptor_weight");
   o.refine_top = p.getInt("recognition.refine_top");
+  o.full_evaluations = p.getInt("recognition.full_evaluations");
   o.min_score = p.get("recognition.min_score");
   o.place_radius_m = p.get("recognition.place_radius_m");
   o.place_angle_deg = p.get("recognition.place_angle_deg");
@@ -140,8 +142,14 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
   res.times.generation_ms = msSince(t0);
 
   t0 = std::chrono::steady_clock::now();
-  for (auto& h : hyps) I.evaluate(opt_, &h);
-  std::sort(hyps.begin(), hyps.end(), [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
+  // Surfaces first for all, then lines and free space for the best of them.
+  auto byScore = [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; };
+  for (auto& h : hyps) I.evaluate(opt_, &h, false);
+  std::sort(hyps.begin(), hyps.end(), byScore);
+  const size_t full = std::min(hyps.size(), size_t(opt_.full_evaluations));
+  for (size_t k = 0; k < full; ++k) I.evaluate(opt_, &hyps[k], true);
+  hyps.resize(full);
+  std::sort(hyps.begin(), hyps.end(), byScore);
   res.times.evaluation_ms = msSince(t0);
 
   t0 = std::chrono::steady_clock::now();

@@ -50,6 +50,9 @@ struct RecognizerOptions {
   double line_range_m = 2.0;       // an unmatched line's position: uniform over this squared
   double overlap_margin_m = 0.15;  // matched surfaces' extents must overlap within this
   bool use_lines = true;
+  // Lines' share of the score: an intersection line repeats what its two
+  // planes already say, and an occluding edge moves with the view.
+  double line_weight = 0.5;
   // Free-space test (needs the query's depth thumbnail): each model surface
   // the query sees through costs this many nats. 0: off.
   double free_space_nats = 10;
@@ -59,6 +62,10 @@ struct RecognizerOptions {
   // descriptors` (HSV16S; 7-Scenes and synthetic agree within ~1 nat). 0: off.
   double descriptor_weight = 1;
   int refine_top = 8;
+  // Every hypothesis is scored on its surfaces; the best this many are then
+  // scored in full (lines, free space) and ranked.
+  int full_evaluations = 64;
+  int first_pass_surfaces = 24;  // query surfaces (most informative) of the first pass
   int keep_top = 20;               // hypotheses kept in the result
   double duplicate_m = 0.2, duplicate_deg = 10;  // representatives: nearer ones are absorbed
   double min_score = 30;           // unknown place below this (nats)

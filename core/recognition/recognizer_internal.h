@@ -87,6 +87,9 @@ struct Recognizer::Impl {
     double nd, rho_minus_t0;
   };
   std::vector<ModelND> model_nd;
+  // The poses generated so far, per local model (near-duplicates are skipped).
+  std::vector<std::vector<detail::Pose, Eigen::aligned_allocator<detail::Pose>>> poses_of_model;
+  std::vector<int> models_with_poses;
   struct Candidate {
     int i, j;
     double llr;
@@ -99,7 +102,9 @@ struct Recognizer::Impl {
   // Generation (generation.cpp): fills `out` with unscored hypotheses.
   void generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats);
   // Scoring (scoring.cpp).
-  void evaluate(const RecognizerOptions& o, Hypothesis* h);
+  // full: lines and the free-space test too (else the surfaces only: the
+  // cheap first pass over every hypothesis).
+  void evaluate(const RecognizerOptions& o, Hypothesis* h, bool full);
   void refine(const RecognizerOptions& o, Hypothesis* h);
   // The free-space test's penalty (<= 0) and the contradicted model surfaces.
   double freeSpace(const RecognizerOptions& o, const Hypothesis& h, std::vector<int>* contradicted) const;

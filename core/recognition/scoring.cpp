@@ -69,17 +69,24 @@ struct LineResidual {
   double sign = 1;
 };
 
-LineResidual lineResidual(const PreparedLine& q, const PreparedLine& m, const Eigen::Matrix3d& R,
-                          const Eigen::Vector3d& t, double floor_n2, double floor_o2) {
+// A query line moved by (R, t), with its covariances rotated once per hypothesis.
+struct MovedLine {
+  Eigen::Vector3d u, mid;
+  Eigen::Matrix3d cov_dir, cov_mid;
+};
+
+MovedLine moveLine(const PreparedLine& q, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  return {R * q.u, R * q.mid + t, R * q.cov_dir * R.transpose(), R * q.cov_mid * R.transpose()};
+}
+
+LineResidual lineResidual(const MovedLine& q, const PreparedLine& m, double floor_n2, double floor_o2) {
   LineResidual r;
-  const Eigen::Vector3d u = R * q.u;
-  r.sign = u.dot(m.u) < 0 ? -1.0 : 1.0;
-  r.d = m.B.transpose() * (r.sign * u);
-  r.Cd = m.B.transpose() * (m.cov_dir + R * q.cov_dir * R.transpose()) * m.B +
-         floor_n2 * Eigen::Matrix2d::Identity();
-  r.p = m.B.transpose() * (R * q.mid + t - m.p0);
-  r.Cp = m.B.transpose() * (m.cov_mid + R * q.cov_mid * R.transpose()) * m.B +
-         floor_o2 * Eigen::Matrix2d::Identity();
+  r.sign = q.u.dot(m.u) < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix<double, 2, 3> Bt = m.B.transpose();
+  r.d = Bt * (r.sign * q.u);
+  r.Cd = Bt * (m.cov_dir + q.cov_dir) * m.B + floor_n2 * Eigen::Matrix2d::Identity();
+  r.p = Bt * (q.mid - m.p0);
+  r.Cp = Bt * (m.cov_mid + q.cov_mid) * m.B + floor_o2 * Eigen::Matrix2d::Identity();
   return r;
 }
 
@@ -94,7 +101,7 @@ double logGauss2(const Eigen::Vector2d& x, const Eigen::Matrix2d& C, double* mah
 
 }  // namespace
 
-void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
+void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h, bool full) {
   const PreparedModel& M = models[size_t(h->model)];
   const Eigen::Matrix3d R = h->T_model_query.linear();
   const Eigen::Vector3d t = h->T_model_query.translation();
@@ -104,14 +111,18 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
   const auto& qs = query.surfaces;
   // Surfaces: every gated pair with a positive LLR, then one-to-one, best first.
   cands.clear();
-  for (size_t i = 0; i < qs.size(); ++i) {
-    const Eigen::Vector3d nq = R * qs[i].n;
+  // The first pass scores the most informative query surfaces only.
+  const size_t nq_eval = full ? qs.size() : std::min(qs.size(), size_t(o.first_pass_surfaces));
+  for (size_t i = 0; i < nq_eval; ++i) {
+    const Eigen::Vector3d nq = R * qs[i].n, cq = R * qs[i].c + t;
     for (size_t j = 0; j < M.planes.size(); ++j) {
       const auto& mpl = M.planes[j];
       if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_gate) continue;
       const PreparedSurface& ms = M.surfaces[j];
+      // The offset gate first: it needs no normal covariance.
+      const double e = mpl.nx * cq.x() + mpl.ny * cq.y() + mpl.nz * cq.z() - mpl.rho;
+      if (e * e > kChi2_1 * (ms.varianceAt(cq) + qs[i].var_centroid + floor_o2)) continue;
       const SurfaceResidual r = surfaceResidual(qs[i], ms, R, t, floor_n2, floor_o2);
-      if (r.e * r.e > kChi2_1 * r.v) continue;
       double m2 = 0;
       const double ln_n = logGauss2(r.s, r.C, &m2);
       if (m2 > kChi2_2) continue;
@@ -148,12 +159,20 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
   };
   double score = assign(qs.size(), M.surfaces.size(), &h->surfaces);
   h->lines.clear();
+  h->contradicted.clear();
+  h->free_space_llr = 0;
+  if (!full) {
+    h->score = score;
+    return;
+  }
   if (o.use_lines) {
     cands.clear();
     const double cos_line = std::cos(10 * kDeg);
     for (size_t i = 0; i < query.lines.size(); ++i) {
       const PreparedLine& ql = query.lines[i];
       const Eigen::Vector3d u = R * ql.u, a = R * ql.p0 + t, b = R * ql.p1 + t;
+      bool moved = false;
+      MovedLine mq;
       for (size_t j = 0; j < M.lines.size(); ++j) {
         const PreparedLine& ml = M.lines[j];
         if (std::abs(u.dot(ml.u)) < cos_line) continue;
@@ -162,7 +181,8 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
         if (sa > sb) std::swap(sa, sb);
         const double overlap = std::min(sb, ml.length) - std::max(sa, 0.0);
         if (overlap < std::min(0.1, 0.3 * std::min(ql.length, ml.length))) continue;
-        const LineResidual r = lineResidual(ql, ml, R, t, floor_n2, floor_o2);
+        if (!moved) mq = moveLine(ql, R, t), moved = true;
+        const LineResidual r = lineResidual(mq, ml, floor_n2, floor_o2);
         double md = 0, mpos = 0;
         const double ln_d = logGauss2(r.d, r.Cd, &md);
         if (md > kChi2_2) continue;
@@ -170,8 +190,8 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h) {
         if (mpos > kChi2_2) continue;
         FeatureMatch fm;
         fm.query = int(i), fm.model = int(j);
-        fm.direction_llr = float(ln_d + kLog2Pi);      // unmatched direction: 1 / (2 pi)
-        fm.position_llr = float(ln_p + ln_line_area);  // unmatched position: uniform over the area
+        fm.direction_llr = float(o.line_weight * (ln_d + kLog2Pi));      // unmatched direction: 1 / (2 pi)
+        fm.position_llr = float(o.line_weight * (ln_p + ln_line_area));  // unmatched position: uniform over the area
         fm.direction_mahal2 = float(md), fm.position_mahal2 = float(mpos);
         const double llr = fm.llr();
         if (llr > 0) cands.push_back({int(i), int(j), llr, fm});
@@ -203,8 +223,9 @@ double Recognizer::Impl::freeSpace(const RecognizerOptions& o, const Hypothesis&
     for (const Eigen::Vector3f& pm : *s.samples) {
       const Eigen::Vector3f p = Rt * pm + tq;
       if (p.z() < 0.3f) continue;
-      const int u = int(std::lround(D.fx * p.x() / p.z() + D.cx)), v = int(std::lround(D.fy * p.y() / p.z() + D.cy));
-      if (u < 0 || v < 0 || u >= D.width || v >= D.height) continue;
+      const float fu = D.fx * p.x() / p.z() + D.cx + 0.5f, fv = D.fy * p.y() / p.z() + D.cy + 0.5f;
+      if (!(fu >= 0 && fv >= 0 && fu < D.width && fv < D.height)) continue;
+      const int u = int(fu), v = int(fv);
       const float d = D.min_depth_m[size_t(v) * D.width + u];
       if (d <= 0) continue;
       ++visible;
@@ -255,7 +276,7 @@ void Recognizer::Impl::refine(const RecognizerOptions& o, Hypothesis* h) {
     for (const FeatureMatch& fm : h->lines) {
       const PreparedLine& q = query.lines[size_t(fm.query)];
       const PreparedLine& m = M.lines[size_t(fm.model)];
-      const LineResidual r = lineResidual(q, m, R, t, floor_n2, floor_o2);
+      const LineResidual r = lineResidual(moveLine(q, R, t), m, floor_n2, floor_o2);
       Eigen::Matrix<double, Eigen::Dynamic, 6> J(4, 6);
       J.setZero();
       J.block<2, 3>(0, 0) = r.sign * m.B.transpose() * (-skew(R * q.u));
@@ -286,7 +307,7 @@ void Recognizer::Impl::refine(const RecognizerOptions& o, Hypothesis* h) {
   Hypothesis trial = *h;
   trial.T_model_query.linear() = R;
   trial.T_model_query.translation() = t;
-  evaluate(o, &trial);
+  evaluate(o, &trial, true);
   if (trial.score >= h->score) {
     trial.refined = true;
     *h = std::move(trial);

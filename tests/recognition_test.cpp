@@ -435,7 +435,11 @@ void checkInvariants(const RecognitionResult& r, const Map& map, const LocalMode
       EXPECT_LT(fm.model, int(m.lines.size()));
       llr += fm.llr();
     }
-    EXPECT_NEAR(h.score, llr, 1e-3) << "score = sum of the matches' LLRs, rank " << k;
+    // The free-space penalty: each contradicted model surface costs the same.
+    EXPECT_NEAR(h.free_space_llr, -o.free_space_nats * double(h.contradicted.size()), 1e-9) << "rank " << k;
+    for (int c : h.contradicted) EXPECT_TRUE(c >= 0 && c < int(m.surfaces.size())) << "rank " << k;
+    llr += h.free_space_llr;
+    EXPECT_NEAR(h.score, llr, 1e-3) << "score = sum of the matches' LLRs plus the free-space term, rank " << k;
   }
   EXPECT_LE(sum, 1.0 + 1e-9);
   if (!r.ranked.empty()) {

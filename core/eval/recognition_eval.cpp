@@ -80,17 +80,6 @@ std::vector<QueryOutcome> runQueries(const std::vector<QueryJob>& jobs, const Ma
           q.fchi = int(i) + 1;
       }
     }
-    if (std::getenv("FACET_DEBUG_EVAL") && !q.correctAt(0)) {
-      std::lock_guard<std::mutex> lock(mutex);
-      std::fprintf(stderr, "DBG %s %s pos=%d ans=%d(%s) score=%.1f inplace=%d t=%.2f r=%.1f fchi=%d truth={", q.subset.c_str(),
-                   q.name.c_str(), int(q.positive), r.model, q.answer.c_str(), r.score, int(r.known), q.t_err_m, q.r_err_deg, q.fchi);
-      for (int m : job.correct_models) std::fprintf(stderr, "%d ", m);
-      std::fprintf(stderr, "} qsurf=%zu qlines=%zu top:", query.surfaces.size(), query.lines.size());
-      for (size_t i = 0; i < r.ranked.size() && i < 4; ++i)
-        std::fprintf(stderr, " [m%d %.1f s%zu l%zu fs%.0f]", r.ranked[i].model, r.ranked[i].score, r.ranked[i].surfaces.size(),
-                     r.ranked[i].lines.size(), r.ranked[i].free_space_llr);
-      std::fprintf(stderr, "\n");
-    }
     out[k] = std::move(q);
     if (progress) {
       std::lock_guard<std::mutex> lock(mutex);

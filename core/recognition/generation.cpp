@@ -64,7 +64,9 @@ float Recognizer::Impl::similarityOf(int model, int qi, int mj, double eps) {
   return v;
 }
 
-void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats) {
+void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypothesis>* out, RecognitionResult* stats) {
+  RecognizerOptions o = opt;
+  o.max_hypotheses = int(std::min<long>(o.max_hypotheses, long(o.hypotheses_per_model) * long(models.size())));
   out->clear();
   bins.resize(size_t(kVoteBins));
   for (int m : models_with_poses) poses_of_model[size_t(m)].clear();
@@ -135,7 +137,7 @@ void Recognizer::Impl::generate(const RecognizerOptions& o, std::vector<Hypothes
             votes.clear();
             // Model planes not parallel to the line; their n . dir and n . t0.
             model_nd.clear();
-            for (size_t j = 0; j < M.planes.size(); ++j) {
+            for (size_t j = 0; j < M.own; ++j) {
               const auto& mpl = M.planes[j];
               const double nd = mpl.nx * dir.x() + mpl.ny * dir.y() + mpl.nz * dir.z();
               if (std::abs(nd) < sin_cross) continue;

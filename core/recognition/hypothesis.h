@@ -17,6 +17,9 @@ namespace facet::recognition {
 // feature contributes 0 (its density is the "unmatched" one).
 struct FeatureMatch {
   int query = -1, model = -1;  // indices into the query's / model's surfaces or lines
+  // Surfaces: model >= the local model's surface count is a neighbouring
+  // local model's surface (recognition.neighbour_radius_m): which one.
+  int neighbour_model = -1, neighbour_surface = -1;
   float direction_llr = 0;     // normal (surfaces) or direction (lines) term
   float position_llr = 0;      // offset (surfaces) or perpendicular position (lines) term
   float direction_mahal2 = 0;  // squared Mahalanobis distances of the residuals

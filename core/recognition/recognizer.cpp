@@ -1,12 +1,14 @@
 #include "core/recognition/recognizer.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/recognition/model_builder.h"
 #include "core/recognition/recognizer_internal.h"
 
 namespace facet::recognition {
@@ -30,7 +32,7 @@ void RecognizerOptions::check() const {
   need(seed_surfaces >= 2, "seed_surfaces must be at least 2");
   need(min_pair_angle_deg > 0 && min_pair_angle_deg < 90, "min_pair_angle_deg must be in (0, 90)");
   need(eps_s >= 0 && eps_s <= 1, "eps_s must be in [0, 1]");
-  need(max_hypotheses >= 1, "max_hypotheses must be at least 1");
+  need(max_hypotheses >= 1 && hypotheses_per_model >= 1, "max_hypotheses and hypotheses_per_model must be at least 1");
   need(normal_floor_deg >= 0 && offset_floor_m >= 0, "floors must not be negative");
   need(offset_range_m > 0 && line_range_m > 0, "ranges must be positive");
   need(keep_top >= 1 && refine_top >= 0, "keep_top must be at least 1");
@@ -42,6 +44,7 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
   o.min_pair_angle_deg = p.get("recognition.min_pair_angle_deg");
   o.eps_s = p.get("recognition.eps_s");
   o.max_hypotheses = p.getInt("recognition.max_hypotheses");
+  o.hypotheses_per_model = p.getInt("recognition.hypotheses_per_model");
   o.normal_floor_deg = p.get("recognition.normal_floor_deg");
   o.offset_floor_m = p.get("recognition.offset_floor_m");
   o.offset_range_m = p.get("recognition.offset_range_m");
@@ -50,6 +53,7 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
   o.line_weight = p.get("recognition.line_weight");
   o.free_space_nats = p.get("recognition.free_space_nats");
   o.descriptor_weight = p.get("recognition.descriptor_weight");
+  o.neighbour_radius_m = p.get("recognition.neighbour_radius_m");
   o.refine_top = p.getInt("recognition.refine_top");
   o.full_evaluations = p.getInt("recognition.full_evaluations");
   o.min_score = p.get("recognition.min_score");
@@ -78,6 +82,7 @@ PreparedModel prepareModel(const LocalModel& m, const RecognizerOptions&) {
     p.surfaces.push_back(q);
     p.planes.push_back({q.n.x(), q.n.y(), q.n.z(), q.rho, q.var_centroid});
   }
+  p.own = p.surfaces.size();
   p.lines.reserve(m.lines.size());
   for (const auto& l : m.lines) {
     PreparedLine q;
@@ -102,6 +107,7 @@ Recognizer::Recognizer(const Map& map, const RecognizerOptions& options)
   if (map.models.empty()) throw InputError(map.source, "the map has no local models");
   impl_->models.reserve(map.models.size());
   for (const auto& m : map.models) impl_->models.push_back(detail::prepareModel(m, opt_));
+  if (map.poses_known && opt_.neighbour_radius_m > 0) impl_->addNeighbours(map, opt_.neighbour_radius_m);
   impl_->similarity.resize(map.models.size());
   const int ns = opt_.seed_surfaces;
   impl_->pairs_by_rank.assign(size_t(2 * ns), {});
@@ -125,6 +131,45 @@ Recognizer::Recognizer(const Map& map, const RecognizerOptions& options)
 }
 
 Recognizer::~Recognizer() = default;
+
+void Recognizer::Impl::addNeighbours(const Map& map, double radius_m) {
+  neighbour_surfaces.resize(map.models.size());
+  const double cos5 = std::cos(5 * kDeg);
+  for (size_t m = 0; m < map.models.size(); ++m) {
+    auto store = std::make_unique<std::vector<ModelSurface>>();
+    std::vector<std::pair<int, int>> from;
+    const Eigen::Isometry3d T_map_m = map.models[m].T_map_model;
+    for (size_t k = 0; k < map.models.size(); ++k) {
+      if (k == m || (map.models[k].T_map_model.translation() - T_map_m.translation()).norm() > radius_m) continue;
+      const Eigen::Isometry3d T_m_k = T_map_m.inverse() * map.models[k].T_map_model;
+      const auto& own = models[m].surfaces;
+      for (size_t j = 0; j < map.models[k].surfaces.size(); ++j) {
+        ModelSurface s = transformSurface(map.models[k].surfaces[j], T_m_k);
+        // Already in the local model itself: same plane, overlapping.
+        bool known = false;
+        for (size_t o = 0; o < models[m].own && !known; ++o)
+          known = own[o].n.dot(s.n) > cos5 && std::abs(own[o].n.dot(s.centroid_m) - own[o].rho) < 0.05 &&
+                  std::abs(s.n.dot(own[o].c) - s.rho_m) < 0.05;
+        if (known) continue;
+        store->push_back(std::move(s));
+        from.push_back({int(k), int(j)});
+      }
+    }
+    neighbour_surfaces[m] = std::move(store);
+    auto& P = models[m];
+    for (size_t e = 0; e < neighbour_surfaces[m]->size(); ++e) {
+      LocalModel one;
+      one.surfaces.push_back((*neighbour_surfaces[m])[e]);
+      detail::PreparedSurface q = detail::prepareModel(one, RecognizerOptions{}).surfaces[0];
+      const ModelSurface& src = (*neighbour_surfaces[m])[e];
+      q.descriptor = src.descriptor.empty() ? nullptr : &src.descriptor;
+      q.samples = &src.samples_m;
+      P.surfaces.push_back(q);
+      P.planes.push_back({q.n.x(), q.n.y(), q.n.z(), q.rho, q.var_centroid});
+      P.neighbour_of.push_back(from[e]);
+    }
+  }
+}
 
 RecognitionResult Recognizer::localize(const LocalModel& query) {
   RecognitionResult res;

@@ -43,7 +43,10 @@ struct RecognizerOptions {
   double min_pair_angle_deg = 25;  // seed pairs need normals at least this far from parallel
   double pair_angle_floor_deg = 2; // angle test: 3 sigma + this
   double eps_s = 0.29;             // descriptor similarity threshold (0: no pruning)
-  int max_hypotheses = 400;        // generated over the whole map
+  // Hypotheses generated over the whole map: this many per local model, at
+  // most max_hypotheses (the cost stays bounded as the map grows).
+  int hypotheses_per_model = 40;
+  int max_hypotheses = 1500;
   double normal_floor_deg = 1.5;   // added to every normal sigma (segmentation differs between views)
   double offset_floor_m = 0.02;    // added to every offset sigma
   double offset_range_m = 2.0;     // an unmatched surface's offset: uniform over this
@@ -59,8 +62,16 @@ struct RecognizerOptions {
   // Appearance term of a matched surface pair with descriptor similarity h:
   // descriptor_weight * clamp(6 (h - 0.42), -2, 3) nats, a piecewise-linear
   // fit of log p(h | same surface) / p(h | another) measured by `facet eval
-  // descriptors` (HSV16S; 7-Scenes and synthetic agree within ~1 nat). 0: off.
-  double descriptor_weight = 1;
+  // descriptors` (HSV16S; 7-Scenes and synthetic agree within ~1 nat),
+// doubled: the fit ignores that a wrong pose's pairs are worse than random.
+// Matches are not gated by eps_s (lighting changes lower true pairs' h):
+// it prunes seeds and votes only. 0: off.
+  double descriptor_weight = 2;
+  bool eval_gate = true;
+  // The full evaluation also matches the query against the surfaces of
+  // local models within this distance (map poses needed): a query at the
+  // edge of a place sees what its neighbours saw. 0: off.
+  double neighbour_radius_m = 0;  // eps_s also gates matches in evaluation (else only seeds and votes)
   int refine_top = 8;
   // Every hypothesis is scored on its surfaces; the best this many are then
   // scored in full (lines, free space) and ranked.

@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Geometry>
 #include <Eigen/StdVector>
+#include <memory>
 #include <vector>
 #include "core/recognition/recognizer.h"
 
@@ -36,7 +37,11 @@ struct PreparedLine {
 };
 
 struct PreparedModel {
+  // The local model's own surfaces [0, own), then its neighbours' (moved into
+  // its frame; only the full evaluation matches those).
   std::vector<PreparedSurface, Eigen::aligned_allocator<PreparedSurface>> surfaces;
+  size_t own = 0;
+  std::vector<std::pair<int, int>> neighbour_of;  // per surface beyond own: (local model, its surface)
   // The surfaces' (n, rho) and centroid variance packed for the inner loops.
   struct Plane {
     double nx, ny, nz, rho, var_centroid;
@@ -68,6 +73,10 @@ namespace facet::recognition {
 
 struct Recognizer::Impl {
   std::vector<detail::PreparedModel> models;
+  // Neighbours' surfaces moved into each local model's frame (owned here:
+  // the prepared surfaces point into them).
+  std::vector<std::unique_ptr<std::vector<ModelSurface>>> neighbour_surfaces;
+  void addNeighbours(const Map& map, double radius_m);
   // Seed pairs of every model, grouped by rank sum a + b, each group sorted by angle.
   std::vector<std::vector<detail::SeedPair>> pairs_by_rank;
   // Scratch per query.

@@ -115,7 +115,8 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h, bool 
   const size_t nq_eval = full ? qs.size() : std::min(qs.size(), size_t(o.first_pass_surfaces));
   for (size_t i = 0; i < nq_eval; ++i) {
     const Eigen::Vector3d nq = R * qs[i].n, cq = R * qs[i].c + t;
-    for (size_t j = 0; j < M.planes.size(); ++j) {
+    const size_t nm_eval = full ? M.planes.size() : M.own;
+    for (size_t j = 0; j < nm_eval; ++j) {
       const auto& mpl = M.planes[j];
       if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_gate) continue;
       const PreparedSurface& ms = M.surfaces[j];
@@ -130,10 +131,10 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h, bool 
       float sim = -1;
       if (qs[i].descriptor && ms.descriptor) {
         sim = similarityOf(h->model, int(i), int(j), 1);
-        if (o.eps_s > 0 && sim < o.eps_s) continue;
       }
       FeatureMatch fm;
       fm.query = int(i), fm.model = int(j);
+      if (j >= M.own) fm.neighbour_model = M.neighbour_of[j - M.own].first, fm.neighbour_surface = M.neighbour_of[j - M.own].second;
       fm.direction_llr = float(ln_n + kLog2Pi);  // unmatched normal: 1 / (2 pi)
       fm.position_llr = float(-0.5 * r.e * r.e / r.v - 0.5 * (kLog2Pi + std::log(r.v)) + ln_offset_range);
       fm.direction_mahal2 = float(m2), fm.position_mahal2 = float(r.e * r.e / r.v);
@@ -213,7 +214,7 @@ double Recognizer::Impl::freeSpace(const RecognizerOptions& o, const Hypothesis&
   // Model points into the query frame: p_q = R^T (p_m - t).
   const Eigen::Matrix3f Rt = h.T_model_query.linear().transpose().cast<float>();
   const Eigen::Vector3f tq = -(Rt * h.T_model_query.translation().cast<float>());
-  for (size_t j = 0; j < M.surfaces.size(); ++j) {
+  for (size_t j = 0; j < M.own; ++j) {
     const PreparedSurface& s = M.surfaces[j];
     if (!s.samples || s.samples->size() < 4) continue;
     // Facing away from the query camera: it cannot be seen, nor seen through.

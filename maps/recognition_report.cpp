@@ -136,8 +136,8 @@ std::vector<std::filesystem::path> writeRecognitionFiles(const eval::Recognition
   plot.x_min = 0, plot.x_max = 100, plot.y_min = 0, plot.y_max = 100;
   PlotSeries s;
   s.name = "Facet (recognition.min_score sweeps)";
+  // In threshold order: rejections rise as correct positives fall.
   for (const auto& p : d.tradeoff) s.points.push_back({100 * p.unknowns_rejected, 100 * p.positives_correct});
-  std::sort(s.points.begin(), s.points.end());
   plot.series.push_back(s);
   size_t npos = 0, nunk = 0, pc = 0, ur = 0;
   for (const auto& x : d.queries) {
@@ -153,6 +153,13 @@ std::vector<std::filesystem::path> writeRecognitionFiles(const eval::Recognition
     plot.markers.push_back({90.9, 47.8, "DBoW2"});
     plot.h_lines.push_back({92, "bar: 92 % of positives"});
   }
+  // Zoom to where the curve and the markers are (whole tens).
+  double lo_x = 100, lo_y = 100;
+  for (const auto& p : plot.series[0].points)
+    if (p.second > 0) lo_x = std::min(lo_x, p.first), lo_y = std::min(lo_y, p.second);
+  for (const auto& m : plot.markers) lo_x = std::min(lo_x, m.x), lo_y = std::min(lo_y, m.y);
+  plot.x_min = std::max(0.0, std::floor(lo_x / 10 - 0.5) * 10);
+  plot.y_min = std::max(0.0, std::floor(lo_y / 10 - 0.5) * 10);
   files.push_back(out / (slug + "_tradeoff.svg"));
   writeSvg(files.back(), plot);
   return files;

@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The main job: set up and build Facet, generate the embedded demo data (a
 # small synthetic building with ground truth, cached in out/synth-small until
-# the facet binary changes), describe and render it; then do the same on a
-# real recording when one is given or ../shared/data is present.
+# the facet binary changes), build its map and run place recognition on it
+# (and on 7-Scenes when ../shared/data is present), describe and render it;
+# then do the same on a real recording when one is given.
 #   scripts/run.sh [RECORDING]
 # Writes out/synth-small/ (contact_sheet.png, manifest.json, map/, queries/),
 # out/render-synth.png, out/render.png, and the per-frame features (planes,
 # outlines, 3-D lines: JSON + overlay PNG) in out/features-synth/ and
-# out/features/, and the descriptor benchmark in out/eval-descriptors/.
+# out/features/, the demo map out/synth-small.fmap, the recognition benchmark
+# in out/eval-recognition/ and the descriptor benchmark in out/eval-descriptors/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -24,10 +26,19 @@ $facet info $demo/map --stride 4
 $facet render $demo/map --frame 1 --out out/render-synth.png
 $facet features $demo/map --frames 0:4 --out out/features-synth
 
-# The descriptor benchmark: on the demo building, and on 7-Scenes when the
-# shared data is there (the same 7-Scenes take the protocol uses).
 seven=../shared/data/7scenes-redkitchen-seq01
 [[ -e $seven ]] || seven=none
+
+# The main job: place recognition on the demo building (a map of its places,
+# every query of the four subsets and the unknown places) and, when the
+# shared data is there, the 7-Scenes protocol. Prints the tables.
+$facet map build $demo/map --out out/synth-small.fmap
+$facet localize --map out/synth-small.fmap $demo/queries/unchanged --frames 0:1 --top 3
+$facet eval recognition --synthetic $demo --seven-scenes $seven --out out/eval-recognition
+echo "run: recognition tables, per-query CSVs and trade-off curves (SVG) in out/eval-recognition/"
+
+# The descriptor benchmark: on the demo building, and on 7-Scenes when the
+# shared data is there (the same 7-Scenes take the protocol uses).
 $facet eval descriptors --synthetic $demo --seven-scenes $seven --out out/eval-descriptors |
   grep -E '^## |^Best colour' || true
 echo "run: descriptor tables, ROC plots and pictures of the hardest pairs in out/eval-descriptors/"

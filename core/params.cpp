@@ -108,6 +108,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Each model surface the query sees through under a hypothesis costs this much score (0 = off)"},
       {"recognition.neighbour_radius_m", 0, 0, 100, false,
        "The full evaluation also matches surfaces of local models within this distance (needs map poses; 0 = off)"},
+      {"recognition.gravity_tolerance_deg", 5, 0.1, 180, false,
+       "With gravity known in the query and a local model, hypotheses must align the two within this"},
       {"recognition.descriptor_weight", 2, 0, 10, false,
        "Weight of a matched surface pair's appearance term, clamp(6 (h - 0.42), -2, 3) nats (0 = off)"},
       {"recognition.full_evaluations", 64, 1, 1e6, true,

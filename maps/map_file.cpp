@@ -108,6 +108,8 @@ class Checker {
     if (lm.source_frames.size() != lm.T_model_source.size())
       bad(where(), std::to_string(lm.source_frames.size()) + " source frames but " +
                        std::to_string(lm.T_model_source.size()) + " source poses");
+    if (!lm.gravity.allFinite() || (!lm.gravity.isZero() && std::abs(lm.gravity.norm() - 1) > 1e-3))
+      bad(where(), "gravity is neither a unit vector nor zero (unknown)");
     for (size_t s = 0; s < lm.T_model_source.size(); ++s)
       if (const char* p = poseProblem(lm.T_model_source[s]))
         bad(at(m, "source", s), std::string("pose ") + p);
@@ -195,6 +197,7 @@ void encodePayload(const Map& map, fmt::ByteWriter& w) {
     w.u32(uint32_t(sources));
     for (size_t s = 0; s < sources; ++s) w.str(lm.source_frames[s]), w.pose(lm.T_model_source[s]);
     w.str(lm.annotation);
+    w.f64s(lm.gravity);
     w.u32(uint32_t(lm.surfaces.size()));
     for (const ModelSurface& s : lm.surfaces) {
       w.f64s(s.n);
@@ -307,6 +310,7 @@ Map decodePayload(std::string_view payload, const std::string& name) {
       lm.T_model_source.push_back(r.pose());
     }
     lm.annotation = r.str("annotation");
+    r.f64s(lm.gravity);
     const uint32_t surfaces = r.count(fmt::kSurfaceMinBytes, "surfaces");
     lm.surfaces.reserve(surfaces);
     for (uint32_t k = 0; k < surfaces; ++k) {

@@ -30,6 +30,7 @@
 //     pose      T_map_model
 //     u32 S, then S sources: str frame name, pose T_model_source
 //     str       annotation
+//     f64 x3    gravity in the model frame (unit, or zero: unknown)
 //     u32 K, then K surfaces:
 //       f64 x3 n, f64 rho_m, f64 x3 centroid_m, mat3 R_model_surface, mat3 cov_s1_s2_rho,
 //       f64 x4 extent_m, i32 pixel_count, f64 area_m2, f64 informativeness,

@@ -70,6 +70,7 @@ ModelSurface randomSurface(std::mt19937& rng) {
   s.area_m2 = 1.5 * std::abs(u(rng));
   s.informativeness = std::abs(u(rng)) * 1e-3;
   s.descriptor = randomHistogram(rng);
+  for (int k = 0; k < int(rng() % 5); ++k) s.samples_m.push_back(Eigen::Vector3f(float(u(rng)), float(u(rng)), 2.f));
   return s;
 }
 
@@ -93,6 +94,7 @@ Map randomMap(int models, uint32_t seed = 7) {
   map.camera = {320, 240, 262.5 + 1e-9, 263.0 / 3, 159.75, 119.25};
   map.descriptor = "HSV16S";
   map.source = "/data/7-scenes/chess/seq-01";
+  map.poses_known = false;  // not the default, so a reader that drops it fails
   map.params = {
       {"planes.min_pixels", 300}, {"lines.min_length_m", 0.1}, {"descriptors.max_samples", -1e-300}};
   for (int m = 0; m < models; ++m) {
@@ -105,6 +107,7 @@ Map randomMap(int models, uint32_t seed = 7) {
       lm.T_model_source.push_back(s == 0 ? Eigen::Isometry3d::Identity() : randomPose(rng));
     }
     lm.annotation = m == 1 ? "Küche – Fenster links\nzweite Zeile ✓" : "";
+    if (m == 0) lm.gravity = Eigen::Vector3d(0.1, 0.9, 0.3).normalized();
     for (int k = 0; k < 2 + m; ++k) lm.surfaces.push_back(randomSurface(rng));
     lm.surfaces.back().descriptor = {};  // a surface without a histogram
     for (int k = 0; k < 1 + 2 * m; ++k) lm.lines.push_back(randomLine(rng));
@@ -150,6 +153,9 @@ void expectSameSurface(const ModelSurface& a, const ModelSurface& b) {
   for (size_t i = 0; i < a.descriptor.weights.size(); ++i)
     EXPECT_EQ(0, std::memcmp(&a.descriptor.weights[i], &b.descriptor.weights[i], sizeof(float))) << "weight " << i;
   EXPECT_EQ(a.descriptor.samples, b.descriptor.samples);
+  ASSERT_EQ(a.samples_m.size(), b.samples_m.size());
+  for (size_t i = 0; i < a.samples_m.size(); ++i)
+    EXPECT_EQ(0, std::memcmp(a.samples_m[i].data(), b.samples_m[i].data(), 3 * sizeof(float))) << "sample " << i;
 }
 
 void expectSameLine(const ModelLine& a, const ModelLine& b) {
@@ -172,6 +178,7 @@ void expectSameMap(const Map& a, const Map& b) {
   EXPECT_TRUE(sameBits(a.camera.cy, b.camera.cy));
   EXPECT_EQ(a.descriptor, b.descriptor);
   EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.poses_known, b.poses_known);
   ASSERT_EQ(a.params.size(), b.params.size());
   for (size_t i = 0; i < a.params.size(); ++i) {
     EXPECT_EQ(a.params[i].first, b.params[i].first);
@@ -189,6 +196,7 @@ void expectSameMap(const Map& a, const Map& b) {
     for (size_t s = 0; s < x.T_model_source.size(); ++s)
       EXPECT_TRUE(sameBitsAll(x.T_model_source[s].matrix(), y.T_model_source[s].matrix())) << "source " << s;
     EXPECT_EQ(x.annotation, y.annotation);
+    EXPECT_TRUE(sameBitsAll(x.gravity, y.gravity));
     ASSERT_EQ(x.surfaces.size(), y.surfaces.size());
     for (size_t k = 0; k < x.surfaces.size(); ++k) {
       SCOPED_TRACE("surface " + std::to_string(k));

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
+#include <thread>
 #include <stdexcept>
 #include <vector>
 
@@ -28,11 +30,15 @@ TEST(ParallelFor, EveryItemExactlyOnce) {
 
 TEST(ParallelFor, RethrowsTheFirstExceptionAndStops) {
   std::atomic<int> calls{0};
-  EXPECT_THROW(parallelFor(100000, 2,
+  // Items take a little time, so that the other worker cannot finish them
+  // all before the exception is seen even when the thrower is descheduled
+  // (trivial items made this flaky on a loaded machine).
+  EXPECT_THROW(parallelFor(20000, 2,
                            [&](size_t i, int) {
                              ++calls;
                              if (i == 10) throw std::runtime_error("item 10");
+                             std::this_thread::sleep_for(std::chrono::microseconds(1));
                            }),
                std::runtime_error);
-  EXPECT_LT(calls.load(), 100000);  // the rest was skipped
+  EXPECT_LT(calls.load(), 20000);  // the rest was skipped
 }

@@ -30,6 +30,7 @@ struct EvalRecognitionArgs {
   std::string out = "out/eval-recognition";
   std::string descriptor = "HSV16S";
   int threads = 2;
+  bool gravity = false;
   ParamSet params;
 };
 
@@ -43,6 +44,7 @@ void runEvalRecognition(const EvalRecognitionArgs& a) {
   o.processing = recognition::frameProcessorOptionsFromParams(a.params, a.descriptor);
   o.recognizer = recognition::recognizerOptionsFromParams(a.params);
   o.threads = a.threads;
+  o.gravity = a.gravity;
   o.map.threads = a.threads;
   fs::create_directories(a.out);
   std::string report = "# Place recognition (`facet eval recognition`)\n\n";
@@ -102,6 +104,8 @@ void addEvalRecognitionCommand(CLI::App& eval) {
   cmd->add_option("--descriptor", a->descriptor, "Surface descriptor for pruning (a name, or none)")
       ->default_val(a->descriptor);
   cmd->add_option("--threads", a->threads, "Worker threads")->check(CLI::Range(1, 64))->default_val(a->threads);
+  cmd->add_flag("--gravity", a->gravity,
+                "Give the map and the queries the true gravity direction (as an IMU would; restricts the orientation)");
   addParamFlags(*cmd, a->params, "recognition");
   addParamFlags(*cmd, a->params, "planes");
   addParamFlags(*cmd, a->params, "lines");

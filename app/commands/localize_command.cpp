@@ -28,6 +28,7 @@ struct LocalizeArgs {
   int top = 5;
   bool json = false;
   bool any_camera = false;
+  std::vector<double> gravity;
   ParamSet params;
 };
 
@@ -91,7 +92,12 @@ void runLocalize(const LocalizeArgs& a) {
     for (size_t i = first; i < last; ++i) {
       const Frame f = rec->load(i);
       recognition::ProcessingTimes pt;
-      const recognition::LocalModel query = proc.process(f, &pt);
+      recognition::LocalModel query = proc.process(f, &pt);
+      if (!a.gravity.empty()) {
+        const Eigen::Vector3d g(a.gravity[0], a.gravity[1], a.gravity[2]);
+        if (!g.allFinite() || g.norm() < 1e-9) throw std::invalid_argument("--gravity: not a direction");
+        query.gravity = g.normalized();
+      }
       const recognition::RecognitionResult r = recognizer.localize(query);
       ++total;
       known += r.known;
@@ -171,6 +177,10 @@ void addLocalizeCommand(CLI::App& app) {
   cmd->add_option("--top", a->top, "Hypotheses listed per query")->check(CLI::Range(1, 1000))->default_val(a->top);
   cmd->add_flag("--json", a->json, "Print JSON: the ranked hypotheses with every match's likelihood terms");
   cmd->add_flag("--any-camera", a->any_camera, "Accept queries from a camera other than the map's");
+  cmd->add_option("--gravity", a->gravity,
+                  "Gravity in the query camera's frame (X Y Z, e.g. from an IMU); restricts the orientation "
+                  "against local models that know theirs")
+      ->expected(3);
   addParamFlags(*cmd, a->params, "recognition");
   addParamFlags(*cmd, a->params, "planes");
   addParamFlags(*cmd, a->params, "lines");

@@ -26,9 +26,17 @@ struct MapBuildArgs {
   int every = 30;
   double translation_m = 0.25, turn_deg = 20, fuse_radius_m = 0.05;
   std::string descriptor = "HSV16S";
+  std::vector<double> gravity_world;
   int threads = 2;
   ParamSet params;
 };
+
+Eigen::Vector3d parseGravity(const std::vector<double>& v, const char* flag) {
+  if (v.empty()) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d g(v[0], v[1], v[2]);
+  if (!g.allFinite() || g.norm() < 1e-9) throw std::invalid_argument(std::string(flag) + ": not a direction");
+  return g.normalized();
+}
 
 void runMapBuild(const MapBuildArgs& a) {
   auto rec = openFromFlags(a.path, a.rec, a.calibration, a.params);
@@ -39,6 +47,9 @@ void runMapBuild(const MapBuildArgs& a) {
   mo.keyframes.min_axis_turn_deg = a.turn_deg;
   mo.fuse_radius_m = a.fuse_radius_m;
   mo.threads = a.threads;
+  mo.gravity_world = parseGravity(a.gravity_world, "--gravity-world");
+  if (!mo.gravity_world.isZero() && !rec->hasGroundTruth())
+    throw std::invalid_argument("--gravity-world needs camera poses to carry gravity into each local model");
   if (!a.frames.empty()) {
     if (a.selection == "list") {
       std::stringstream s(a.frames);
@@ -110,6 +121,9 @@ void addMapCommand(CLI::App& app) {
       ->default_val(a->fuse_radius_m);
   b->add_option("--descriptor", a->descriptor, "Surface descriptor stored with the map (a name, or none)")
       ->default_val(a->descriptor);
+  b->add_option("--gravity-world", a->gravity_world,
+                "Gravity in the recording's world frame (X Y Z); each local model gets it through its pose")
+      ->expected(3);
   b->add_option("--threads", a->threads, "Worker threads")->check(CLI::Range(1, 64))->default_val(a->threads);
   addParamFlags(*b, a->params, "planes");
   addParamFlags(*b, a->params, "lines");

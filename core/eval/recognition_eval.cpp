@@ -33,6 +33,7 @@ struct QueryJob {
   Eigen::Isometry3d T_world_query = Eigen::Isometry3d::Identity();
   bool positive = false;
   std::set<int> correct_models;  // local models that count as the right place
+  Eigen::Vector3d gravity_world = Eigen::Vector3d::Zero();  // zero: none given
 };
 
 // Localises every job against `map` on options.threads threads.
@@ -58,7 +59,8 @@ std::vector<QueryOutcome> runQueries(const std::vector<QueryJob>& jobs, const Ma
     q.subset = job.subset;
     q.name = f.info.name;
     q.positive = job.positive;
-    const recognition::LocalModel query = wk.proc->process(f, &q.processing);
+    recognition::LocalModel query = wk.proc->process(f, &q.processing);
+    if (!job.gravity_world.isZero()) query.gravity = job.T_world_query.linear().transpose() * job.gravity_world;
     const recognition::RecognitionResult r = wk.rec->localize(query);
     q.localisation = r.times;
     q.generated = r.generated;
@@ -142,6 +144,15 @@ RecognitionDataset evaluateSevenScenes(const std::filesystem::path& dir, const s
   mo.selection = "keyframes";
   mo.first = 0, mo.last = 499;
   mo.fuse_radius_m = 0;  // a hand-held take: every keyframe is its own viewpoint
+  Eigen::Vector3d g = Eigen::Vector3d::Zero();
+  if (o.gravity) {
+    const auto file = dir / "gravity-direction.txt";
+    std::ifstream gin(file);
+    if (!(gin >> g.x() >> g.y() >> g.z()) || !g.allFinite() || g.norm() < 1e-6)
+      throw InputError(file, "expected three numbers, the direction of gravity in the world frame");
+    g.normalize();
+    mo.gravity_world = g;
+  }
   const auto groups = recognition::selectMapFrames(*rec, mo);
   Map map = buildTimed(*rec, o, mo, progress, &d.map_build_s);
   d.map_models = int(map.models.size());
@@ -161,6 +172,7 @@ RecognitionDataset evaluateSevenScenes(const std::filesystem::path& dir, const s
     }
     j.positive = !j.correct_models.empty();
     j.subset = j.positive ? "positive" : "unknown";
+    j.gravity_world = g;
     jobs.push_back(std::move(j));
   }
   d.subsets = {"positive", "unknown"};
@@ -209,8 +221,11 @@ RecognitionDataset evaluateSynthetic(const std::filesystem::path& dir, const Rec
   d.source = dir.string();
   const auto map_rec = openRecording(dir / "map");
   const auto places = readPlaces(dir / "map" / "frames.txt");
-  const auto groups = recognition::selectMapFrames(*map_rec, o.map);
-  Map map = buildTimed(*map_rec, o, o.map, progress, &d.map_build_s);
+  recognition::MapBuildOptions mo = o.map;
+  const Eigen::Vector3d g = o.gravity ? Eigen::Vector3d(0, 0, -1) : Eigen::Vector3d::Zero();  // world z is up
+  mo.gravity_world = g;
+  const auto groups = recognition::selectMapFrames(*map_rec, mo);
+  Map map = buildTimed(*map_rec, o, mo, progress, &d.map_build_s);
   d.map_models = int(map.models.size());
   d.map_frames = 0;
   std::map<int, std::set<int>> models_of_place;
@@ -238,6 +253,7 @@ RecognitionDataset evaluateSynthetic(const std::filesystem::path& dir, const Rec
       const auto& T = rec->info(size_t(j.frame)).T_world_camera;
       if (!T) throw InputError(dir / recording, "frame " + std::to_string(j.frame) + " has no ground-truth pose");
       j.T_world_query = *T;
+      j.gravity_world = g;
       const int place = q.at("map_place").get<int>();
       j.positive = place >= 0;
       if (j.positive) {

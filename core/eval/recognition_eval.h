@@ -30,6 +30,10 @@ struct RecognitionEvalOptions {
   double correct_m = 0.2, correct_deg = 10;    // a correct pose
   double positive_m = 0.5, positive_deg = 30;  // 7-Scenes: a positive query
   int threads = 2;
+  // Give the map and every query the true gravity direction (from the
+  // ground-truth poses, as an IMU would): 7-Scenes' gravity-direction.txt,
+  // the synthetic building's -z.
+  bool gravity = false;
 };
 
 struct QueryOutcome {

@@ -90,6 +90,8 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
     }
   const int max_rank = int(pairs_by_rank.size()) - 1 + int(qpairs.size()) - 1;
   const double cos_vote = std::cos(10 * kDeg), sin_cross = std::sin(o.min_pair_angle_deg * kDeg);
+  // Elevations (n . g) may differ by about the tolerance's sine.
+  const double sin_gravity = std::sin(o.gravity_tolerance_deg * kDeg), cos_gravity = std::cos(o.gravity_tolerance_deg * kDeg);
   int attempts = 0;
   const int max_attempts = 8 * o.max_hypotheses;
   for (int r = 0; r <= max_rank && int(out->size()) < o.max_hypotheses && attempts < max_attempts; ++r) {
@@ -118,6 +120,11 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
             if ((std::abs(s1) > 0.3 && std::abs(s2) > 0.3 && (s1 > 0) != (s2 > 0)) ||
                 (std::abs(s3) > 0.3 && std::abs(s4) > 0.3 && (s3 > 0) != (s4 > 0)))
               continue;
+            // Gravity: each normal's elevation must agree, and so must the rotation.
+            const bool gravity = !query_gravity.isZero() && !M.gravity.isZero();
+            if (gravity && (std::abs(qa.n.dot(query_gravity) - ma.n.dot(M.gravity)) > sin_gravity ||
+                            std::abs(qb.n.dot(query_gravity) - mb.n.dot(M.gravity)) > sin_gravity))
+              continue;
             if (o.eps_s > 0 && (similarityOf(mp.model, qp.i, ja, o.eps_s) < o.eps_s ||
                                 similarityOf(mp.model, qp.k, jb, o.eps_s) < o.eps_s)) {
               ++stats->pruned_by_descriptor;
@@ -126,6 +133,7 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
             ++attempts;
             Pose P;
             P.R = alignPair(qa.n, qb.n, ma.n, mb.n);
+            if (gravity && (P.R * query_gravity).dot(M.gravity) < cos_gravity) continue;
             // Translation across the intersection line: n_m . t = rho_m - rho_q for both.
             const double c = ma.n.dot(mb.n);
             const double d1 = ma.rho - qa.rho, d2 = mb.rho - qb.rho;

@@ -77,6 +77,9 @@ struct LocalModel {
   std::vector<std::string> source_frames;
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_model_source;
   std::string annotation;            // the operator's note (free text)
+  // The direction of gravity in the model frame (unit), from a tilt sensor,
+  // an IMU or the map's poses; zero: unknown (no orientation prior).
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
   // Surfaces sorted by informativeness (most informative first); lines by length.
   std::vector<ModelSurface> surfaces;
   std::vector<ModelLine> lines;

@@ -99,6 +99,7 @@ Map buildMap(const Recording& rec, const FrameProcessorOptions& processing, cons
                                                        processing.max_lines);
     m.id = int(map.models.size());
     m.T_map_model = T0 ? *T0 : Eigen::Isometry3d::Identity();
+    if (T0 && !o.gravity_world.isZero()) m.gravity = T0->linear().transpose() * o.gravity_world.normalized();
     map.models.push_back(std::move(m));
   }
   return map;

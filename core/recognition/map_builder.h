@@ -25,6 +25,9 @@ struct MapBuildOptions {
   // of the current local model are fused into it (one viewpoint, another
   // viewing angle; needs poses). 0: never fuse.
   double fuse_radius_m = 0.05;
+  // Gravity in the recording's world frame (zero: unknown). With poses, each
+  // local model gets it in its own frame (LocalModel::gravity).
+  Eigen::Vector3d gravity_world = Eigen::Vector3d::Zero();
   int threads = 2;
 };
 

@@ -54,6 +54,7 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
   o.free_space_nats = p.get("recognition.free_space_nats");
   o.descriptor_weight = p.get("recognition.descriptor_weight");
   o.neighbour_radius_m = p.get("recognition.neighbour_radius_m");
+  o.gravity_tolerance_deg = p.get("recognition.gravity_tolerance_deg");
   o.refine_top = p.getInt("recognition.refine_top");
   o.full_evaluations = p.getInt("recognition.full_evaluations");
   o.min_score = p.get("recognition.min_score");
@@ -106,7 +107,10 @@ Recognizer::Recognizer(const Map& map, const RecognizerOptions& options)
   opt_.check();
   if (map.models.empty()) throw InputError(map.source, "the map has no local models");
   impl_->models.reserve(map.models.size());
-  for (const auto& m : map.models) impl_->models.push_back(detail::prepareModel(m, opt_));
+  for (const auto& m : map.models) {
+    impl_->models.push_back(detail::prepareModel(m, opt_));
+    impl_->models.back().gravity = m.gravity;
+  }
   if (map.poses_known && opt_.neighbour_radius_m > 0) impl_->addNeighbours(map, opt_.neighbour_radius_m);
   impl_->similarity.resize(map.models.size());
   const int ns = opt_.seed_surfaces;
@@ -177,6 +181,7 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
   Impl& I = *impl_;
   I.query = detail::prepareModel(query, opt_);
   I.query_depth = query.depth.empty() ? nullptr : &query.depth;
+  I.query_gravity = query.gravity;
   for (int m : I.similarity_touched) I.similarity[size_t(m)].clear();
   I.similarity_touched.clear();
 

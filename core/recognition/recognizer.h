@@ -71,7 +71,11 @@ struct RecognizerOptions {
   // The full evaluation also matches the query against the surfaces of
   // local models within this distance (map poses needed): a query at the
   // edge of a place sees what its neighbours saw. 0: off.
-  double neighbour_radius_m = 0;  // eps_s also gates matches in evaluation (else only seeds and votes)
+  double neighbour_radius_m = 0;
+  // With a gravity direction in both the query and a local model, a
+  // hypothesis's rotation must map one onto the other within this (deg):
+  // seeds whose normals' elevations differ more are skipped before any pose.
+  double gravity_tolerance_deg = 5;  // eps_s also gates matches in evaluation (else only seeds and votes)
   int refine_top = 8;
   // Every hypothesis is scored on its surfaces; the best this many are then
   // scored in full (lines, free space) and ranked.

@@ -42,6 +42,7 @@ struct PreparedModel {
   std::vector<PreparedSurface, Eigen::aligned_allocator<PreparedSurface>> surfaces;
   size_t own = 0;
   std::vector<std::pair<int, int>> neighbour_of;  // per surface beyond own: (local model, its surface)
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // zero: unknown
   // The surfaces' (n, rho) and centroid variance packed for the inner loops.
   struct Plane {
     double nx, ny, nz, rho, var_centroid;
@@ -82,6 +83,7 @@ struct Recognizer::Impl {
   // Scratch per query.
   detail::PreparedModel query;
   const DepthThumbnail* query_depth = nullptr;
+  Eigen::Vector3d query_gravity = Eigen::Vector3d::Zero();
   // Descriptor similarity cache: per model, query surface x model surface
   // (NaN: not computed yet).
   std::vector<std::vector<float>> similarity;

@@ -404,11 +404,11 @@ TEST(MapFileErrors, CountsAreCheckedAgainstTheBytesLeft) {
   huge = bytes;
   putU32(&huge, huge.size() - 4, 0xFFFFFFFFu);
   EXPECT_INPUT_ERROR(decode(resealed(huge)), "corrupt: local model 0 has 4294967295 lines");
-  // The annotation ("") is the string before them.
+  // The annotation ("") is the string before the gravity (3 f64) and them.
   huge = bytes;
-  putU32(&huge, huge.size() - 12, 1u << 31);
+  putU32(&huge, huge.size() - 8 - 24 - 4, 1u << 31);
   EXPECT_INPUT_ERROR(decode(resealed(huge)),
-                     "corrupt: local model 0: annotation of 2147483648 bytes, but only 8 bytes are left");
+                     "corrupt: local model 0: annotation of 2147483648 bytes, but only 32 bytes are left");
   // The model count sits after the params; an empty map ends with it.
   std::string models = encode(Map{});
   putU32(&models, models.size() - 4, 123456789u);

@@ -493,6 +493,42 @@ TEST(SynthRecognition, UnchangedQueriesFindTheirPlaceAndPose) {
               qs.size(), b.generate_s, b.build_s, b.map.models.size());
 }
 
+// Gravity restricts the orientation: with the true direction in the map and
+// the query the place is still found (with fewer hypotheses); with a query
+// gravity that no pose can align (turned 90 deg) nothing is generated.
+TEST(SynthRecognition, GravityRestrictsTheOrientation) {
+  const SynthBench& b = bench();
+  Map map = b.map;
+  for (auto& m : map.models) m.gravity = m.T_map_model.linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  FrameProcessor proc(b.map_rec->calibration(), b.processing);
+  const RecognizerOptions o;
+  Recognizer plain(b.map, o), with_gravity(map, o);
+  const Query q = b.subset("unchanged").front();
+  const Frame f = b.rec(q).load(size_t(q.frame));
+  ASSERT_TRUE(f.info.T_world_camera.has_value());
+  LocalModel query = proc.process(f);
+  const RecognitionResult r0 = plain.localize(query);
+  query.gravity = f.info.T_world_camera->linear().transpose() * Eigen::Vector3d(0, 0, -1);
+  const RecognitionResult r1 = with_gravity.localize(query);
+  checkInvariants(r1, map, query, o, "gravity");
+  ASSERT_TRUE(r1.known) << r1.decision;
+  EXPECT_EQ(b.placeOf(map.models[size_t(r1.model)]), q.map_place);
+  EXPECT_LE((r1.T_map_query.translation() - f.info.T_world_camera->translation()).norm(), 0.2);
+  // Every hypothesis generated maps the query's gravity onto its model's
+  // within the tolerance (refinement may move it a little); without gravity
+  // some do not.
+  const double cos_tol = std::cos(2 * o.gravity_tolerance_deg * M_PI / 180);
+  auto aligned = [&](const Hypothesis& h) {
+    return (h.T_model_query.linear() * query.gravity).dot(map.models[size_t(h.model)].gravity) > cos_tol;
+  };
+  for (const Hypothesis& h : r1.ranked) EXPECT_TRUE(aligned(h)) << "model " << h.model;
+  EXPECT_FALSE(std::all_of(r0.ranked.begin(), r0.ranked.end(), aligned)) << "without gravity nothing restricts";
+  // A gravity along the optical axis: no floor or wall keeps its elevation.
+  query.gravity = Eigen::Vector3d(0, 0, 1);
+  const RecognitionResult r2 = with_gravity.localize(query);
+  EXPECT_FALSE(r2.known) << r2.decision;
+}
+
 TEST(SynthRecognition, UnknownPlacesAreRejected) {
   const SynthBench& b = bench();
   FrameProcessor proc(b.map_rec->calibration(), b.processing);

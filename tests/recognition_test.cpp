@@ -338,9 +338,41 @@ struct Query {
   int frame = 0, map_place = -1;
 };
 
-// The small benchmark, written once per binary, and the map built from it.
+// The small benchmark's folder, shared by the processes ctest starts (one
+// per test) of this very binary: keyed by the executable's size and time, so
+// a rebuilt generator never meets old data. Written into a temporary folder
+// and renamed, so concurrent processes see it whole or not at all; older
+// copies are removed.
+fs::path sharedBenchDir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const std::string stamp =
+      ec ? std::string("nostamp")
+         : std::to_string(fs::file_size(exe)) + "-" +
+               std::to_string(fs::last_write_time(exe).time_since_epoch().count());
+  const std::string prefix = "facet-recognition-test-";
+  const fs::path dir = fs::temp_directory_path() / (prefix + stamp);
+  if (fs::exists(dir / "manifest.json")) return dir;
+  for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && name.find(stamp) == std::string::npos) fs::remove_all(e.path(), ec);
+  }
+  std::string tmpl = (fs::temp_directory_path() / (prefix + stamp + ".tmp-XXXXXX")).string();
+  if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed");
+  synth::BenchOptions bo;
+  bo.size = "small";
+  synth::writeBenchmark(tmpl, bo);
+  fs::rename(tmpl, dir, ec);
+  if (ec) fs::remove_all(tmpl, ec);  // another process was first: use its copy
+  return dir;
+}
+
+// The small benchmark and the map built from it, once per process.
 struct SynthBench {
-  test::TempDir tmp;
+  struct Dir {
+    fs::path p;
+    const fs::path& path() const { return p; }
+  } tmp;
   std::unique_ptr<Recording> map_rec;
   std::map<int, MapFrame> map_frames;     // frame index -> place
   std::map<std::string, int> frame_of;    // map frame name -> index
@@ -353,9 +385,7 @@ struct SynthBench {
 
   SynthBench() {
     auto t0 = std::chrono::steady_clock::now();
-    synth::BenchOptions bo;
-    bo.size = "small";
-    synth::writeBenchmark(tmp.path(), bo);
+    tmp.p = sharedBenchDir();
     auto t1 = std::chrono::steady_clock::now();
     generate_s = std::chrono::duration<double>(t1 - t0).count();
     map_rec = openRecording(tmp.path() / "map");

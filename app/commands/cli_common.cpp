@@ -136,4 +136,11 @@ void parseRange(const std::string& text, size_t size, size_t* a, size_t* b) {
     throw std::invalid_argument("--frames " + text + " is empty or outside 0:" + std::to_string(size));
 }
 
+Eigen::Vector3d parseDirection(const std::vector<double>& v, const std::string& flag) {
+  if (v.empty()) return Eigen::Vector3d::Zero();
+  const Eigen::Vector3d g = v.size() == 3 ? Eigen::Vector3d(v[0], v[1], v[2]) : Eigen::Vector3d::Zero();
+  if (!g.allFinite() || g.norm() < 1e-9) throw std::invalid_argument(flag + ": expected a direction X Y Z");
+  return g.normalized();
+}
+
 }  // namespace facet::cli

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <vector>
 #include <functional>
 #include <memory>
 #include <string>
@@ -46,6 +48,10 @@ int exitCode();
 // --frames "A:B" (B exclusive), "A:" (to the end) or "A" (one frame) of a
 // recording of `size` frames; throws std::invalid_argument naming the flag.
 void parseRange(const std::string& text, size_t size, size_t* a, size_t* b);
+
+// A direction given as three numbers (--gravity X Y Z), normalised; zero
+// when `v` is empty. Throws std::invalid_argument naming `flag` otherwise.
+Eigen::Vector3d parseDirection(const std::vector<double>& v, const std::string& flag);
 
 // Subcommand registration (one file each).
 void addInfoCommand(CLI::App& app);

@@ -80,6 +80,7 @@ void runLocalize(const LocalizeArgs& a) {
   for (const auto& [name, value] : a.params.overrides()) params.set(name, value);
   recognition::RecognizerOptions ro = recognition::recognizerOptionsFromParams(params);
   recognition::Recognizer recognizer(map, ro);
+  const Eigen::Vector3d gravity = parseDirection(a.gravity, "--gravity");  // zero: none
   nlohmann::json out = nlohmann::json::array();
   size_t known = 0, total = 0;
   for (const std::string& q : a.queries) {
@@ -93,11 +94,7 @@ void runLocalize(const LocalizeArgs& a) {
       const Frame f = rec->load(i);
       recognition::ProcessingTimes pt;
       recognition::LocalModel query = proc.process(f, &pt);
-      if (!a.gravity.empty()) {
-        const Eigen::Vector3d g(a.gravity[0], a.gravity[1], a.gravity[2]);
-        if (!g.allFinite() || g.norm() < 1e-9) throw std::invalid_argument("--gravity: not a direction");
-        query.gravity = g.normalized();
-      }
+      query.gravity = gravity;
       const recognition::RecognitionResult r = recognizer.localize(query);
       ++total;
       known += r.known;

@@ -31,12 +31,6 @@ struct MapBuildArgs {
   ParamSet params;
 };
 
-Eigen::Vector3d parseGravity(const std::vector<double>& v, const char* flag) {
-  if (v.empty()) return Eigen::Vector3d::Zero();
-  const Eigen::Vector3d g(v[0], v[1], v[2]);
-  if (!g.allFinite() || g.norm() < 1e-9) throw std::invalid_argument(std::string(flag) + ": not a direction");
-  return g.normalized();
-}
 
 void runMapBuild(const MapBuildArgs& a) {
   auto rec = openFromFlags(a.path, a.rec, a.calibration, a.params);
@@ -47,7 +41,7 @@ void runMapBuild(const MapBuildArgs& a) {
   mo.keyframes.min_axis_turn_deg = a.turn_deg;
   mo.fuse_radius_m = a.fuse_radius_m;
   mo.threads = a.threads;
-  mo.gravity_world = parseGravity(a.gravity_world, "--gravity-world");
+  mo.gravity_world = parseDirection(a.gravity_world, "--gravity-world");
   if (!mo.gravity_world.isZero() && !rec->hasGroundTruth())
     throw std::invalid_argument("--gravity-world needs camera poses to carry gravity into each local model");
   if (!a.frames.empty()) {

@@ -1,7 +1,6 @@
 // Hypothesis generation: seed pairs of surface correspondences in order of
 // rank, the pose from two correspondences, the last DoF by 1-D evidence
 // accumulation (see recognizer.h).
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 
@@ -48,8 +47,7 @@ double sideOf(const PreparedSurface& a, const PreparedSurface& b) { return a.n.d
 
 }  // namespace
 
-float Recognizer::Impl::similarityOf(int model, int qi, int mj, double eps) {
-  if (eps <= 0) return 1.f;
+float Recognizer::Impl::similarityOf(int model, int qi, int mj) {
   const PreparedSurface& q = query.surfaces[qi];
   const PreparedSurface& m = models[model].surfaces[mj];
   if (!q.descriptor || !m.descriptor) return 1.f;
@@ -125,8 +123,8 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
             if (gravity && (std::abs(qa.n.dot(query_gravity) - ma.n.dot(M.gravity)) > sin_gravity ||
                             std::abs(qb.n.dot(query_gravity) - mb.n.dot(M.gravity)) > sin_gravity))
               continue;
-            if (o.eps_s > 0 && (similarityOf(mp.model, qp.i, ja, o.eps_s) < o.eps_s ||
-                                similarityOf(mp.model, qp.k, jb, o.eps_s) < o.eps_s)) {
+            if (o.eps_s > 0 && (similarityOf(mp.model, qp.i, ja) < o.eps_s ||
+                                similarityOf(mp.model, qp.k, jb) < o.eps_s)) {
               ++stats->pruned_by_descriptor;
               continue;
             }
@@ -156,7 +154,7 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
               for (const auto& mn : model_nd) {
                 const auto& mpl = M.planes[size_t(mn.j)];
                 if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_vote) continue;
-                if (o.eps_s > 0 && similarityOf(mp.model, int(i), mn.j, o.eps_s) < o.eps_s) continue;
+                if (o.eps_s > 0 && similarityOf(mp.model, int(i), mn.j) < o.eps_s) continue;
                 const double lambda = (mn.rho_minus_t0 - qs[i].rho) / mn.nd;
                 const double var = (qs[i].var_centroid + mpl.var_centroid + floor_o2) / (mn.nd * mn.nd);
                 votes.push_back({lambda, var});

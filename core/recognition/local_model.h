@@ -106,6 +106,16 @@ struct Map {
 // ranks high, not merely a large one (a floor among many walls).
 void rankSurfaces(std::vector<ModelSurface>* surfaces);
 
+// Variance of a plane's position along its normal at point p (the plane's
+// frame), J(p)^T C J(p) with J = (e1 . p, e2 . p, -1): e1, e2 are S_F's
+// in-plane axes and C the (s1, s2, rho) covariance, as planes.cpp.
+inline double planePositionVariance(const Eigen::Vector3d& e1, const Eigen::Vector3d& e2, const Eigen::Matrix3d& C,
+                                    const Eigen::Vector3d& p) {
+  const Eigen::Vector3d J(e1.dot(p), e2.dot(p), -1.0);
+  const double v = J.dot(C * J);
+  return v > 0 ? v : 0;
+}
+
 // The point of a line nearest to p (on the infinite line).
 inline Eigen::Vector3d nearestOnLine(const ModelLine& l, const Eigen::Vector3d& p) {
   return l.p0_m + l.direction * l.direction.dot(p - l.p0_m);

@@ -66,12 +66,14 @@ Map buildMap(const Recording& rec, const FrameProcessorOptions& processing, cons
   std::vector<int> frames;
   for (const auto& g : groups) frames.insert(frames.end(), g.begin(), g.end());
   std::vector<LocalModel> per_frame(frames.size());
+  FrameProcessorOptions map_processing = processing;
+  map_processing.depth_thumbnail = false;  // a map keeps no images
   std::vector<std::unique_ptr<FrameProcessor>> workers(size_t(std::max(1, o.threads)));
   std::mutex mutex;
   size_t done = 0;
   parallelFor(frames.size(), o.threads, [&](size_t k, int w) {
     auto& proc = workers[size_t(w)];
-    if (!proc) proc = std::make_unique<FrameProcessor>(rec.calibration(), processing);
+    if (!proc) proc = std::make_unique<FrameProcessor>(rec.calibration(), map_processing);
     const Frame f = rec.load(size_t(frames[k]));
     per_frame[k] = proc->process(f);
     if (progress) {

@@ -39,11 +39,8 @@ descriptors::Histogram poolHistograms(const descriptors::Histogram& a, double wa
   return out;
 }
 
-// Variance of the plane's position along its normal at point p (the plane's
-// own frame): J(p)^T C J(p) with J = (e1 . p, e2 . p, -1), as planes.cpp.
 double positionVariance(const ModelSurface& s, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d J(s.R_model_surface.col(0).dot(p), s.R_model_surface.col(1).dot(p), -1.0);
-  return std::max(J.dot(s.cov_s1_s2_rho * J), 0.0);
+  return planePositionVariance(s.R_model_surface.col(0), s.R_model_surface.col(1), s.cov_s1_s2_rho, p);
 }
 
 }  // namespace
@@ -87,7 +84,7 @@ LocalModel FrameProcessor::process(const Frame& frame, ProcessingTimes* times) {
   }
   t0 = std::chrono::steady_clock::now();
   LocalModel m = makeLocalModel(feats_, d, cloud_, opt_.max_surfaces, opt_.max_lines, &extent_);
-  makeDepthThumbnail(cloud_, back_.calibration().depth, 8, &m.depth);
+  if (opt_.depth_thumbnail) makeDepthThumbnail(cloud_, back_.calibration().depth, 8, &m.depth);
   m.name = frame.info.name;
   m.source_frames = {frame.info.name};
   m.T_model_source = {Eigen::Isometry3d::Identity()};

@@ -20,6 +20,7 @@ struct FrameProcessorOptions {
   std::string descriptor = "HSV16S";  // one spec name, or "" / "none": no histograms
   int max_surfaces = 40;              // the most informative are kept
   int max_lines = 30;                 // the longest are kept
+  bool depth_thumbnail = true;        // queries need it (free-space test); maps do not store it
 };
 
 // The "planes", "lines" and "descriptors" registry groups plus

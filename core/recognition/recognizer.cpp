@@ -1,7 +1,6 @@
 #include "core/recognition/recognizer.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -66,21 +65,26 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
 
 namespace detail {
 
-PreparedModel prepareModel(const LocalModel& m, const RecognizerOptions&) {
+PreparedSurface prepareSurface(const ModelSurface& s) {
+  PreparedSurface q;
+  q.n = s.n, q.c = s.centroid_m, q.rho = s.rho_m;
+  q.ex = s.R_model_surface.col(0), q.ey = s.R_model_surface.col(1);
+  q.Rt = s.R_model_surface.transpose();
+  q.cov = s.cov_s1_s2_rho;
+  q.cov_n = s.cov_s1_s2_rho.topLeftCorner<2, 2>();
+  q.ext = s.extent_m;
+  q.descriptor = s.descriptor.empty() ? nullptr : &s.descriptor;
+  q.samples = &s.samples_m;
+  q.var_centroid = q.varianceAt(q.c);
+  return q;
+}
+
+PreparedModel prepareModel(const LocalModel& m) {
   PreparedModel p;
   p.surfaces.reserve(m.surfaces.size());
   for (const auto& s : m.surfaces) {
-    PreparedSurface q;
-    q.n = s.n, q.c = s.centroid_m, q.rho = s.rho_m;
-    q.ex = s.R_model_surface.col(0), q.ey = s.R_model_surface.col(1);
-    q.Rt = s.R_model_surface.transpose();
-    q.cov = s.cov_s1_s2_rho;
-    q.cov_n = s.cov_s1_s2_rho.topLeftCorner<2, 2>();
-    q.ext = s.extent_m;
-    q.descriptor = s.descriptor.empty() ? nullptr : &s.descriptor;
-    q.samples = &s.samples_m;
-    q.var_centroid = q.varianceAt(q.c);
-    p.surfaces.push_back(q);
+    p.surfaces.push_back(prepareSurface(s));
+    const PreparedSurface& q = p.surfaces.back();
     p.planes.push_back({q.n.x(), q.n.y(), q.n.z(), q.rho, q.var_centroid});
   }
   p.own = p.surfaces.size();
@@ -108,7 +112,7 @@ Recognizer::Recognizer(const Map& map, const RecognizerOptions& options)
   if (map.models.empty()) throw InputError(map.source, "the map has no local models");
   impl_->models.reserve(map.models.size());
   for (const auto& m : map.models) {
-    impl_->models.push_back(detail::prepareModel(m, opt_));
+    impl_->models.push_back(detail::prepareModel(m));
     impl_->models.back().gravity = m.gravity;
   }
   if (map.poses_known && opt_.neighbour_radius_m > 0) impl_->addNeighbours(map, opt_.neighbour_radius_m);
@@ -162,12 +166,7 @@ void Recognizer::Impl::addNeighbours(const Map& map, double radius_m) {
     neighbour_surfaces[m] = std::move(store);
     auto& P = models[m];
     for (size_t e = 0; e < neighbour_surfaces[m]->size(); ++e) {
-      LocalModel one;
-      one.surfaces.push_back((*neighbour_surfaces[m])[e]);
-      detail::PreparedSurface q = detail::prepareModel(one, RecognizerOptions{}).surfaces[0];
-      const ModelSurface& src = (*neighbour_surfaces[m])[e];
-      q.descriptor = src.descriptor.empty() ? nullptr : &src.descriptor;
-      q.samples = &src.samples_m;
+      const detail::PreparedSurface q = detail::prepareSurface((*neighbour_surfaces[m])[e]);
       P.surfaces.push_back(q);
       P.planes.push_back({q.n.x(), q.n.y(), q.n.z(), q.rho, q.var_centroid});
       P.neighbour_of.push_back(from[e]);
@@ -179,7 +178,7 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
   RecognitionResult res;
   const auto t_all = std::chrono::steady_clock::now();
   Impl& I = *impl_;
-  I.query = detail::prepareModel(query, opt_);
+  I.query = detail::prepareModel(query);
   I.query_depth = query.depth.empty() ? nullptr : &query.depth;
   I.query_gravity = query.gravity;
   for (int m : I.similarity_touched) I.similarity[size_t(m)].clear();

@@ -20,10 +20,7 @@ struct PreparedSurface {
   const descriptors::Histogram* descriptor = nullptr;  // null: none
   const std::vector<Eigen::Vector3f>* samples = nullptr;
   // Position variance along n at point p of this surface's frame.
-  double varianceAt(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3d J(ex.dot(p), ey.dot(p), -1.0);
-    return std::max(J.dot(cov * J), 0.0);
-  }
+  double varianceAt(const Eigen::Vector3d& p) const { return planePositionVariance(ex, ey, cov, p); }
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
@@ -51,7 +48,8 @@ struct PreparedModel {
   std::vector<PreparedLine, Eigen::aligned_allocator<PreparedLine>> lines;
 };
 
-PreparedModel prepareModel(const LocalModel& m, const RecognizerOptions& o);
+PreparedSurface prepareSurface(const ModelSurface& s);  // points into s (descriptor, samples)
+PreparedModel prepareModel(const LocalModel& m);
 
 // A seed pair of one local model's surfaces (a < b in rank order).
 struct SeedPair {
@@ -109,7 +107,9 @@ struct Recognizer::Impl {
   std::vector<Candidate> cands;
   std::vector<uint8_t> used_q, used_m;
 
-  float similarityOf(int model, int qi, int mj, double eps);
+  // h of query surface qi and model surface mj (1 when either has no
+  // histogram), computed once per query.
+  float similarityOf(int model, int qi, int mj);
   // Generation (generation.cpp): fills `out` with unscored hypotheses.
   void generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats);
   // Scoring (scoring.cpp).

@@ -130,7 +130,7 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h, bool 
       if (!overlaps(qs[i], R, t, ms, o.overlap_margin_m)) continue;
       float sim = -1;
       if (qs[i].descriptor && ms.descriptor) {
-        sim = similarityOf(h->model, int(i), int(j), 1);
+        sim = similarityOf(h->model, int(i), int(j));
       }
       FeatureMatch fm;
       fm.query = int(i), fm.model = int(j);
@@ -200,8 +200,7 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h, bool 
     }
     score += assign(query.lines.size(), M.lines.size(), &h->lines);
   }
-  h->free_space_llr = o.free_space_nats > 0 ? freeSpace(o, *h, &h->contradicted) : 0;
-  if (o.free_space_nats <= 0) h->contradicted.clear();
+  if (o.free_space_nats > 0) h->free_space_llr = freeSpace(o, *h, &h->contradicted);
   h->score = score + h->free_space_llr;
 }
 
@@ -250,8 +249,8 @@ void Recognizer::Impl::refine(const RecognizerOptions& o, Hypothesis* h) {
   for (int iter = 0; iter < 4; ++iter) {
     Mat6 H = Mat6::Zero();
     Vec6 g = Vec6::Zero();
-    auto add = [&](const Eigen::Matrix<double, Eigen::Dynamic, 6>& J, const Eigen::VectorXd& r,
-                   const Eigen::MatrixXd& W) {
+    // Fixed sizes: no allocation per match.
+    auto add = [&](const auto& J, const auto& r, const auto& W) {
       H += J.transpose() * W * J;
       g += J.transpose() * W * r;
     };
@@ -262,14 +261,12 @@ void Recognizer::Impl::refine(const RecognizerOptions& o, Hypothesis* h) {
       const Eigen::Vector3d nq = R * q.n, v = m.Rt * nq;
       Eigen::Matrix<double, 2, 3> ds_dv;
       ds_dv << 1 / v.z(), 0, -v.x() / (v.z() * v.z()), 0, 1 / v.z(), -v.y() / (v.z() * v.z());
-      Eigen::Matrix<double, Eigen::Dynamic, 6> J(3, 6);
-      J.setZero();
+      Eigen::Matrix<double, 3, 6> J = Eigen::Matrix<double, 3, 6>::Zero();
       J.block<2, 3>(0, 0) = ds_dv * m.Rt * (-skew(nq));
       J.block<1, 3>(2, 0) = m.n.transpose() * (-skew(R * q.c));
       J.block<1, 3>(2, 3) = m.n.transpose();
-      Eigen::VectorXd res(3);
-      res << r.s, r.e;
-      Eigen::MatrixXd W = Eigen::MatrixXd::Zero(3, 3);
+      const Eigen::Vector3d res(r.s.x(), r.s.y(), r.e);
+      Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
       W.block<2, 2>(0, 0) = r.C.inverse();
       W(2, 2) = 1 / r.v;
       add(J, res, W);
@@ -278,14 +275,12 @@ void Recognizer::Impl::refine(const RecognizerOptions& o, Hypothesis* h) {
       const PreparedLine& q = query.lines[size_t(fm.query)];
       const PreparedLine& m = M.lines[size_t(fm.model)];
       const LineResidual r = lineResidual(moveLine(q, R, t), m, floor_n2, floor_o2);
-      Eigen::Matrix<double, Eigen::Dynamic, 6> J(4, 6);
-      J.setZero();
+      Eigen::Matrix<double, 4, 6> J = Eigen::Matrix<double, 4, 6>::Zero();
       J.block<2, 3>(0, 0) = r.sign * m.B.transpose() * (-skew(R * q.u));
       J.block<2, 3>(2, 0) = m.B.transpose() * (-skew(R * q.mid));
       J.block<2, 3>(2, 3) = m.B.transpose();
-      Eigen::VectorXd res(4);
-      res << r.d, r.p;
-      Eigen::MatrixXd W = Eigen::MatrixXd::Zero(4, 4);
+      const Eigen::Vector4d res(r.d.x(), r.d.y(), r.p.x(), r.p.y());
+      Eigen::Matrix4d W = Eigen::Matrix4d::Zero();
       W.block<2, 2>(0, 0) = r.Cd.inverse();
       W.block<2, 2>(2, 2) = r.Cp.inverse();
       add(J, res, W);

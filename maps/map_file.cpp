@@ -113,7 +113,7 @@ class Checker {
     for (size_t s = 0; s < lm.T_model_source.size(); ++s)
       if (const char* p = poseProblem(lm.T_model_source[s]))
         bad(at(m, "source", s), std::string("pose ") + p);
-    if (!fitsU32(lm.name.size()) || !fitsU32(lm.annotation.size()) || !fitsU32(lm.source_frames.size()) ||
+    if (!fitsU32(lm.name.size()) || !fitsU32(lm.notes.size()) || !fitsU32(lm.source_frames.size()) ||
         !fitsU32(lm.surfaces.size()) || !fitsU32(lm.lines.size()) ||
         std::any_of(lm.source_frames.begin(), lm.source_frames.end(),
                     [](const std::string& f) { return !fitsU32(f.size()); }))
@@ -196,7 +196,7 @@ void encodePayload(const Map& map, fmt::ByteWriter& w) {
     const size_t sources = std::min(lm.source_frames.size(), lm.T_model_source.size());
     w.u32(uint32_t(sources));
     for (size_t s = 0; s < sources; ++s) w.str(lm.source_frames[s]), w.pose(lm.T_model_source[s]);
-    w.str(lm.annotation);
+    w.str(lm.notes);
     w.f64s(lm.gravity);
     w.u32(uint32_t(lm.surfaces.size()));
     for (const ModelSurface& s : lm.surfaces) {
@@ -309,7 +309,7 @@ Map decodePayload(std::string_view payload, const std::string& name) {
       lm.source_frames.push_back(r.str("source frame name"));
       lm.T_model_source.push_back(r.pose());
     }
-    lm.annotation = r.str("annotation");
+    lm.notes = r.str("annotation");
     r.f64s(lm.gravity);
     const uint32_t surfaces = r.count(fmt::kSurfaceMinBytes, "surfaces");
     lm.surfaces.reserve(surfaces);

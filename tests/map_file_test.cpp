@@ -106,7 +106,7 @@ Map randomMap(int models, uint32_t seed = 7) {
       lm.source_frames.push_back("frame-" + std::to_string(57 + 10 * m + s));
       lm.T_model_source.push_back(s == 0 ? Eigen::Isometry3d::Identity() : randomPose(rng));
     }
-    lm.annotation = m == 1 ? "Küche – Fenster links\nzweite Zeile ✓" : "";
+    lm.notes = m == 1 ? "Küche – Fenster links\nzweite Zeile ✓" : "";
     if (m == 0) lm.gravity = Eigen::Vector3d(0.1, 0.9, 0.3).normalized();
     for (int k = 0; k < 2 + m; ++k) lm.surfaces.push_back(randomSurface(rng));
     lm.surfaces.back().descriptor = {};  // a surface without a histogram
@@ -195,7 +195,7 @@ void expectSameMap(const Map& a, const Map& b) {
     ASSERT_EQ(x.T_model_source.size(), y.T_model_source.size());
     for (size_t s = 0; s < x.T_model_source.size(); ++s)
       EXPECT_TRUE(sameBitsAll(x.T_model_source[s].matrix(), y.T_model_source[s].matrix())) << "source " << s;
-    EXPECT_EQ(x.annotation, y.annotation);
+    EXPECT_EQ(x.notes, y.notes);
     EXPECT_TRUE(sameBitsAll(x.gravity, y.gravity));
     ASSERT_EQ(x.surfaces.size(), y.surfaces.size());
     for (size_t k = 0; k < x.surfaces.size(); ++k) {
@@ -558,7 +558,7 @@ TEST(MapFileSeeds, DISABLED_WriteFuzzSeeds) {
   const fs::path dir = test::sourceDir() / "tests" / "fuzz" / "corpus" / "map_file";
   fs::create_directories(dir);
   Map small = smallMap();
-  small.models[0].annotation = "Flur\n";
+  small.models[0].notes = "Flur\n";
   const std::string valid = encode(small);
   test::writeText(dir / "small.fmap", valid);
   test::writeText(dir / "truncated.fmap", valid.substr(0, valid.size() / 2));

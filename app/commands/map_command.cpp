@@ -84,8 +84,8 @@ void runMapInfo(const std::string& path) {
   for (const auto& m : map.models) {
     const Eigen::Vector3d t = m.T_map_model.translation();
     std::printf("  %-4d %-22s %8zu %8zu %6zu  %7.3f %7.3f %7.3f%s%s\n", m.id, m.name.c_str(), m.surfaces.size(),
-                m.lines.size(), m.source_frames.size(), t.x(), t.y(), t.z(), m.annotation.empty() ? "" : "  # ",
-                m.annotation.c_str());
+                m.lines.size(), m.source_frames.size(), t.x(), t.y(), t.z(), m.notes.empty() ? "" : "  # ",
+                m.notes.c_str());
   }
 }
 

@@ -18,6 +18,7 @@
 #pragma once
 #include <Eigen/Geometry>
 #include <Eigen/StdVector>
+#include <cstdint>
 #include <string>
 #include <vector>
 #include "core/camera.h"
@@ -46,6 +47,17 @@ struct ModelSurface {
   // A few points spread over the segment's pixels, on its plane (model
   // frame): the free-space test projects them into a query (recognizer.h).
   std::vector<Eigen::Vector3f> samples_m;
+  // For drawing and export (maps only; queries skip them for speed): the
+  // segment's triangulated outline in the model frame (3 indices per
+  // triangle) and its mean colour (sRGB, 0..1; zero when the image had no
+  // colour).
+  std::vector<Eigen::Vector3f> outline_m;
+  std::vector<uint32_t> outline_triangles;
+  Eigen::Vector3f mean_rgb = Eigen::Vector3f::Zero();
+  // The operator's flags (maps/map_edit.h): an ignored surface (a person, a
+  // moved chair) takes no part in recognition; a label is free text.
+  bool ignored = false;
+  std::string label;
 };
 
 // The nearest depth in each block of an image: what the camera saw through.
@@ -66,23 +78,33 @@ struct ModelLine {
   Eigen::Matrix3d cov_p0_m2 = Eigen::Matrix3d::Identity(), cov_p1_m2 = Eigen::Matrix3d::Identity();
   int type = 0;  // features::LineType
   int support_px = 0;
+  bool ignored = false;  // as ModelSurface
+  std::string label;
 };
 
 struct LocalModel {
-  int id = 0;                        // index in its map (stable across save/load)
+  // Unique in its map and stable for its life (edits, saves, exports); not
+  // necessarily its index once local models were removed.
+  int id = 0;
   std::string name;                  // the reference image's frame name ("frame-000057")
   Eigen::Isometry3d T_map_model = Eigen::Isometry3d::Identity();
   // The images fused into it: their frame names and poses in the model frame
   // (the first is the reference image, identity).
   std::vector<std::string> source_frames;
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_model_source;
-  std::string annotation;            // the operator's note (free text)
+  // The operator's annotations: free-text notes and tags; edited_utc is the
+  // time of the last operator edit (ISO 8601, UTC; "" = as built).
+  std::string notes;
+  std::vector<std::string> tags;
+  std::string edited_utc;
   // The direction of gravity in the model frame (unit), from a tilt sensor,
   // an IMU or the map's poses; zero: unknown (no orientation prior).
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
   // Surfaces sorted by informativeness (most informative first); lines by length.
   std::vector<ModelSurface> surfaces;
   std::vector<ModelLine> lines;
+  // Maps only: a small JPEG of the reference image, for the GUI (empty: none).
+  std::vector<uint8_t> thumbnail_jpeg;
   // Queries only (not stored in maps): the image's depth thumbnail.
   DepthThumbnail depth;
 };
@@ -98,6 +120,12 @@ struct Map {
   // Parameter values that differ from the registry's defaults when built.
   std::vector<std::pair<std::string, double>> params;
   std::vector<LocalModel> models;
+  // The index of the local model with this id, or -1.
+  int indexOf(int id) const {
+    for (size_t i = 0; i < models.size(); ++i)
+      if (models[i].id == id) return int(i);
+    return -1;
+  }
 };
 
 // Sorts `surfaces` by informativeness, computed as in the authors' code:

@@ -67,7 +67,8 @@ Map buildMap(const Recording& rec, const FrameProcessorOptions& processing, cons
   for (const auto& g : groups) frames.insert(frames.end(), g.begin(), g.end());
   std::vector<LocalModel> per_frame(frames.size());
   FrameProcessorOptions map_processing = processing;
-  map_processing.depth_thumbnail = false;  // a map keeps no images
+  map_processing.depth_thumbnail = false;  // a map keeps no depth images
+  map_processing.map_extras = true;        // outlines, mean colours, thumbnails
   std::vector<std::unique_ptr<FrameProcessor>> workers(size_t(std::max(1, o.threads)));
   std::mutex mutex;
   size_t done = 0;

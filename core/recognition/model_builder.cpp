@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/descriptors/descriptor_spec.h"
 
@@ -43,6 +45,11 @@ double positionVariance(const ModelSurface& s, const Eigen::Vector3d& p) {
   return planePositionVariance(s.R_model_surface.col(0), s.R_model_surface.col(1), s.cov_s1_s2_rho, p);
 }
 
+FrameProcessorOptions withOutlines(FrameProcessorOptions o) {
+  o.features.outlines = o.map_extras;
+  return o;
+}
+
 }  // namespace
 
 FrameProcessorOptions frameProcessorOptionsFromParams(const ParamSet& params, const std::string& descriptor) {
@@ -59,8 +66,7 @@ FrameProcessorOptions frameProcessorOptionsFromParams(const ParamSet& params, co
 }
 
 FrameProcessor::FrameProcessor(const RgbdCalibration& calib, const FrameProcessorOptions& options)
-    : opt_(options), back_(calib), extractor_(calib.depth, options.features) {
-  opt_.features.outlines = false;
+    : opt_(withOutlines(options)), back_(calib), extractor_(calib.depth, opt_.features) {
   if (!noDescriptor(opt_.descriptor))
     describer_ = std::make_unique<descriptors::SurfaceDescriber>(
         std::vector<descriptors::DescriptorSpec>{descriptors::parseDescriptor(opt_.descriptor)}, opt_.describer);
@@ -83,7 +89,10 @@ LocalModel FrameProcessor::process(const Frame& frame, ProcessingTimes* times) {
     d = &descs_;
   }
   t0 = std::chrono::steady_clock::now();
-  LocalModel m = makeLocalModel(feats_, d, cloud_, opt_.max_surfaces, opt_.max_lines, &extent_);
+  LocalModel m = makeLocalModel(feats_, d, cloud_, opt_.max_surfaces, opt_.max_lines, &extent_,
+                                opt_.map_extras && !frame.color_registered.empty() ? &frame.color_registered : nullptr);
+  if (opt_.map_extras) m.thumbnail_jpeg = makeThumbnailJpeg(frame.color_bgr.empty() ? frame.color_registered : frame.color_bgr,
+                                                            opt_.thumbnail_width_px);
   if (opt_.depth_thumbnail) makeDepthThumbnail(cloud_, back_.calibration().depth, 8, &m.depth);
   m.name = frame.info.name;
   m.source_frames = {frame.info.name};
@@ -114,7 +123,7 @@ void makeDepthThumbnail(const OrganizedCloud& cloud, const PinholeIntrinsics& K,
 
 LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptors::FrameDescriptors* descs,
                           const OrganizedCloud& cloud, int max_surfaces, int max_lines,
-                          std::vector<double>* scratch) {
+                          std::vector<double>* scratch, const cv::Mat* color_bgr) {
   const auto& segs = feats.planes.segments;
   const int n = int(segs.size());
   std::vector<double> local;
@@ -167,6 +176,21 @@ LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptor
         }
       }
   }
+  // Mean colours (maps only), from every 2nd pixel of every 2nd row.
+  std::vector<Eigen::Vector4d> rgb_sum;
+  if (color_bgr && color_bgr->type() == CV_8UC3 && !labels.empty() && color_bgr->size() == labels.size()) {
+    rgb_sum.assign(size_t(n), Eigen::Vector4d::Zero());
+    for (int v = 0; v < labels.rows; v += 2) {
+      const int* row = labels.ptr<int>(v);
+      const cv::Vec3b* c = color_bgr->ptr<cv::Vec3b>(v);
+      for (int u = 0; u < labels.cols; u += 2) {
+        const int s = row[u];
+        if (s < 0 || s >= n) continue;
+        rgb_sum[size_t(s)] += Eigen::Vector4d(c[u][2], c[u][1], c[u][0], 1);
+      }
+    }
+  }
+  const bool with_outlines = feats.outlines.size() == size_t(n);
   LocalModel m;
   m.surfaces.reserve(n);
   for (int s = 0; s < n; ++s) {
@@ -184,6 +208,12 @@ LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptor
     if (descs && !descs->histograms.empty() && s < int(descs->histograms[0].size()))
       ms.descriptor = descs->histograms[0][s];
     ms.samples_m = std::move(samples[size_t(s)]);
+    if (with_outlines) {
+      ms.outline_m = feats.outlines[size_t(s)].vertices_camera_m;
+      ms.outline_triangles = feats.outlines[size_t(s)].triangles;
+    }
+    if (!rgb_sum.empty() && rgb_sum[size_t(s)][3] > 0)
+      ms.mean_rgb = (rgb_sum[size_t(s)].head<3>() / (255.0 * rgb_sum[size_t(s)][3])).cast<float>();
     if (!ms.n.allFinite() || !ms.cov_s1_s2_rho.allFinite()) continue;
     m.surfaces.push_back(std::move(ms));
   }
@@ -227,6 +257,7 @@ ModelSurface transformSurface(const ModelSurface& s, const Eigen::Isometry3d& T_
   o.cov_s1_s2_rho = B * s.cov_s1_s2_rho * B.transpose();
   const Eigen::Isometry3f Tf = T_b_a.cast<float>();
   for (auto& p : o.samples_m) p = Tf * p;
+  for (auto& p : o.outline_m) p = Tf * p;
   return o;
 }
 
@@ -246,7 +277,9 @@ LocalModel fuseLocalModels(const std::vector<LocalModel>& parts,
   if (parts.empty()) return out;
   out.name = parts[0].name;
   out.T_map_model = parts[0].T_map_model;
-  out.annotation = parts[0].annotation;
+  out.notes = parts[0].notes;
+  out.tags = parts[0].tags;
+  out.thumbnail_jpeg = parts[0].thumbnail_jpeg;
   const double kAngleFloor = 2.0 * M_PI / 180, kOffsetFloor = 0.02, kTouch = 0.10;
   for (size_t k = 0; k < parts.size(); ++k) {
     const Eigen::Isometry3d T = k < T_first_part.size() ? T_first_part[k] : Eigen::Isometry3d::Identity();
@@ -282,6 +315,14 @@ LocalModel fuseLocalModels(const std::vector<LocalModel>& parts,
                                      std::min(o.extent_m[2], y0), std::max(o.extent_m[3], y1));
         o.descriptor = poolHistograms(o.descriptor, o.pixel_count, s.descriptor, s.pixel_count);
         o.samples_m.insert(o.samples_m.end(), s.samples_m.begin(), s.samples_m.end());
+        // Both outlines are kept (drawn as one mesh; they overlap where the views did).
+        const uint32_t base = uint32_t(o.outline_m.size());
+        o.outline_m.insert(o.outline_m.end(), s.outline_m.begin(), s.outline_m.end());
+        for (uint32_t t : s.outline_triangles) o.outline_triangles.push_back(base + t);
+        const double wo = o.pixel_count, ws = s.pixel_count;
+        if (wo + ws > 0 && !s.mean_rgb.isZero())
+          o.mean_rgb = o.mean_rgb.isZero() ? s.mean_rgb : ((wo * o.mean_rgb.cast<double>() + ws * s.mean_rgb.cast<double>()) / (wo + ws)).cast<float>();
+        o.ignored = o.ignored || s.ignored;
         // The plane of the better-supported view (its covariance is its own);
         // the union's extent about the kept centroid.
         if (s.pixel_count > o.pixel_count) {
@@ -290,6 +331,11 @@ LocalModel fuseLocalModels(const std::vector<LocalModel>& parts,
           ModelSurface keep = s;
           keep.descriptor = o.descriptor;
           keep.samples_m = o.samples_m;
+          keep.outline_m = o.outline_m;
+          keep.outline_triangles = o.outline_triangles;
+          keep.mean_rgb = o.mean_rgb;
+          keep.ignored = o.ignored;
+          keep.label = o.label.empty() ? s.label : o.label;
           // Re-express the union box in s's axes (conservatively, via its corners).
           double a0 = std::numeric_limits<double>::infinity(), a1 = -a0, b0 = a0, b1 = -a0;
           for (int c = 0; c < 4; ++c) {
@@ -332,6 +378,16 @@ LocalModel fuseLocalModels(const std::vector<LocalModel>& parts,
                    [](const ModelLine& a, const ModelLine& b) { return a.length_m > b.length_m; });
   if (int(out.lines.size()) > max_lines) out.lines.resize(max_lines);
   return out;
+}
+
+std::vector<uint8_t> makeThumbnailJpeg(const cv::Mat& color_bgr, int width_px) {
+  std::vector<uint8_t> jpeg;
+  if (color_bgr.empty() || width_px <= 0) return jpeg;
+  cv::Mat small;
+  const int h = std::max(1, int(std::lround(double(color_bgr.rows) * width_px / color_bgr.cols)));
+  cv::resize(color_bgr, small, cv::Size(width_px, h), 0, 0, cv::INTER_AREA);
+  cv::imencode(".jpg", small, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80});
+  return jpeg;
 }
 
 }  // namespace facet::recognition

@@ -21,10 +21,14 @@ struct FrameProcessorOptions {
   int max_surfaces = 40;              // the most informative are kept
   int max_lines = 30;                 // the longest are kept
   bool depth_thumbnail = true;        // queries need it (free-space test); maps do not store it
+  // Maps: each surface's triangulated outline and mean colour, and a JPEG
+  // thumbnail of the image (for the GUI and export; ~1 ms per frame more).
+  bool map_extras = false;
+  int thumbnail_width_px = 160;
 };
 
 // The "planes", "lines" and "descriptors" registry groups plus
-// recognition.max_surfaces / max_lines (outlines are never built here).
+// recognition.max_surfaces / max_lines (map_extras off: queries).
 FrameProcessorOptions frameProcessorOptionsFromParams(const ParamSet& params, const std::string& descriptor);
 
 // Time of each image-processing stage of one frame (ms).
@@ -56,10 +60,16 @@ class FrameProcessor {
 };
 
 // Builds a local model from extracted features. `descriptors` may be null
-// (no histograms); the cloud gives the surfaces' in-plane extents.
+// (no histograms); the cloud gives the surfaces' in-plane extents. The
+// features' outlines, when built, become the surfaces' outlines; with a
+// colour image (CV_8UC3 BGR on the depth grid) each surface gets its mean
+// colour.
 LocalModel makeLocalModel(const features::FrameFeatures& feats, const descriptors::FrameDescriptors* descriptors,
                           const OrganizedCloud& cloud, int max_surfaces, int max_lines,
-                          std::vector<double>* scratch = nullptr);
+                          std::vector<double>* scratch = nullptr, const cv::Mat* color_bgr = nullptr);
+
+// A JPEG of the image, `width_px` wide (empty when the image is empty).
+std::vector<uint8_t> makeThumbnailJpeg(const cv::Mat& color_bgr, int width_px);
 
 // The nearest reading of each block_px x block_px block of the cloud.
 void makeDepthThumbnail(const OrganizedCloud& cloud, const PinholeIntrinsics& K, int block_px, DepthThumbnail* out);

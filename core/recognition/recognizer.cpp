@@ -82,14 +82,20 @@ PreparedSurface prepareSurface(const ModelSurface& s) {
 PreparedModel prepareModel(const LocalModel& m) {
   PreparedModel p;
   p.surfaces.reserve(m.surfaces.size());
-  for (const auto& s : m.surfaces) {
+  for (size_t k = 0; k < m.surfaces.size(); ++k) {
+    const ModelSurface& s = m.surfaces[k];
+    if (s.ignored) continue;  // flagged by the operator (a person, a moved chair)
+    p.surface_index.push_back(int(k));
     p.surfaces.push_back(prepareSurface(s));
     const PreparedSurface& q = p.surfaces.back();
     p.planes.push_back({q.n.x(), q.n.y(), q.n.z(), q.rho, q.var_centroid});
   }
   p.own = p.surfaces.size();
   p.lines.reserve(m.lines.size());
-  for (const auto& l : m.lines) {
+  for (size_t k = 0; k < m.lines.size(); ++k) {
+    const ModelLine& l = m.lines[k];
+    if (l.ignored) continue;
+    p.line_index.push_back(int(k));
     PreparedLine q;
     q.p0 = l.p0_m, q.p1 = l.p1_m, q.u = l.direction.normalized(), q.mid = 0.5 * (l.p0_m + l.p1_m);
     q.length = l.length_m;
@@ -152,6 +158,7 @@ void Recognizer::Impl::addNeighbours(const Map& map, double radius_m) {
       const Eigen::Isometry3d T_m_k = T_map_m.inverse() * map.models[k].T_map_model;
       const auto& own = models[m].surfaces;
       for (size_t j = 0; j < map.models[k].surfaces.size(); ++j) {
+        if (map.models[k].surfaces[j].ignored) continue;
         ModelSurface s = transformSurface(map.models[k].surfaces[j], T_m_k);
         // Already in the local model itself: same plane, overlapping.
         bool known = false;
@@ -238,6 +245,19 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
     for (auto& h : reps) h.posterior = std::exp(h.score - smax) / z;
   }
   if (int(reps.size()) > opt_.keep_top) reps.resize(size_t(opt_.keep_top));
+  // Indices of the prepared (unflagged) features back to the local models' own.
+  for (auto& h : reps) {
+    const detail::PreparedModel& P = I.models[size_t(h.model)];
+    const int total = int(map_.models[size_t(h.model)].surfaces.size());
+    auto surface = [&](int j) {
+      if (j < 0) return j;
+      return size_t(j) < P.own ? P.surface_index[size_t(j)] : total + (j - int(P.own));  // a neighbour's
+    };
+    for (int& j : h.seed_model) j = surface(j);
+    for (auto& m : h.surfaces) m.model = surface(m.model);
+    for (auto& m : h.lines) m.model = m.model >= 0 ? P.line_index[size_t(m.model)] : m.model;
+    for (int& j : h.contradicted) j = surface(j);
+  }
   res.ranked = std::move(reps);
 
   std::ostringstream why;

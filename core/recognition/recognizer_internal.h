@@ -38,6 +38,9 @@ struct PreparedModel {
   // its frame; only the full evaluation matches those).
   std::vector<PreparedSurface, Eigen::aligned_allocator<PreparedSurface>> surfaces;
   size_t own = 0;
+  // Per own surface / line: its index in the LocalModel (flagged features,
+  // LocalModel::ignored, are left out here).
+  std::vector<int> surface_index, line_index;
   std::vector<std::pair<int, int>> neighbour_of;  // per surface beyond own: (local model, its surface)
   Eigen::Vector3d gravity = Eigen::Vector3d::Zero();  // zero: unknown
   // The surfaces' (n, rho) and centroid variance packed for the inner loops.

@@ -594,6 +594,48 @@ TEST(SynthRecognition, UnknownPlacesAreRejected) {
   }
 }
 
+// Features the operator flagged as ignored (a person, a moved chair) take no
+// part: no match, seed or free-space contradiction refers to them, the
+// indices reported are the local model's own, and a local model with every
+// surface flagged is never proposed.
+TEST(SynthRecognition, FlaggedFeaturesTakeNoPart) {
+  const SynthBench& b = bench();
+  FrameProcessor proc(b.map_rec->calibration(), b.processing);
+  const RecognizerOptions o;
+  Recognizer plain(b.map, o);
+  int checked = 0;
+  for (const Query& q : b.subset("unchanged")) {
+    const Frame f = b.rec(q).load(size_t(q.frame));
+    const LocalModel query = proc.process(f);
+    const RecognitionResult res = plain.localize(query);
+    if (!res.known || res.ranked.empty()) continue;
+    const int winner = res.ranked.front().model;
+    // Flag every other surface (even indices) and every line of the winner.
+    Map flagged = b.map;
+    LocalModel& w = flagged.models[size_t(winner)];
+    for (size_t j = 0; j < w.surfaces.size(); j += 2) w.surfaces[j].ignored = true;
+    for (auto& l : w.lines) l.ignored = true;
+    Recognizer rec(flagged, o);
+    const RecognitionResult r2 = rec.localize(query);
+    checkInvariants(r2, flagged, query, o, "flagged " + f.info.name);
+    for (const Hypothesis& h : r2.ranked) {
+      if (h.model != winner) continue;
+      for (const FeatureMatch& m : h.surfaces)
+        if (m.neighbour_model < 0) EXPECT_FALSE(w.surfaces[size_t(m.model)].ignored) << "surface " << m.model;
+      EXPECT_TRUE(h.lines.empty()) << "every line of the winner is flagged";
+      for (int j : h.seed_model) EXPECT_FALSE(w.surfaces[size_t(j)].ignored) << "seed " << j;
+      for (int j : h.contradicted) EXPECT_FALSE(w.surfaces[size_t(j)].ignored) << "contradicted " << j;
+    }
+    // Every surface flagged: the winner is never proposed.
+    for (auto& s : w.surfaces) s.ignored = true;
+    Recognizer none(flagged, o);
+    const RecognitionResult r3 = none.localize(query);
+    for (const Hypothesis& h : r3.ranked) EXPECT_NE(h.model, winner) << f.info.name;
+    if (++checked == 3) break;
+  }
+  EXPECT_EQ(checked, 3) << "three unchanged queries are recognised";
+}
+
 TEST(SynthRecognition, BadInputNeverCrashes) {
   Map empty;
   empty.source = "empty-map";

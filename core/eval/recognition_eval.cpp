@@ -153,10 +153,20 @@ RecognitionDataset evaluateSevenScenes(const std::filesystem::path& dir, const s
     g.normalize();
     mo.gravity_world = g;
   }
-  const auto groups = recognition::selectMapFrames(*rec, mo);
-  Map map = buildTimed(*rec, o, mo, progress, &d.map_build_s);
+  Map built;
+  if (o.map_7scenes) {
+    const PinholeIntrinsics& a = o.map_7scenes->camera;
+    const PinholeIntrinsics& b = rec->calibration().depth;
+    if (a.width != b.width || a.height != b.height || std::abs(a.fx - b.fx) > 0.01 * a.fx)
+      throw InputError(dir, "the given map was built with another camera than this recording's");
+    d.map_frames = 0;
+    for (const auto& m : o.map_7scenes->models) d.map_frames += int(m.source_frames.size());
+  } else {
+    d.map_frames = int(recognition::selectMapFrames(*rec, mo).size());
+    built = buildTimed(*rec, o, mo, progress, &d.map_build_s);
+  }
+  const Map& map = o.map_7scenes ? *o.map_7scenes : built;
   d.map_models = int(map.models.size());
-  d.map_frames = int(groups.size());
   std::vector<QueryJob> jobs;
   for (int f = 500; f <= 995; f += 5) {
     QueryJob j;

@@ -34,6 +34,10 @@ struct RecognitionEvalOptions {
   // ground-truth poses, as an IMU would): 7-Scenes' gravity-direction.txt,
   // the synthetic building's -z.
   bool gravity = false;
+  // 7-Scenes: recognise against this map instead of building one from the
+  // protocol's keyframes (a map that went through the database, JSON or an
+  // operator's edits); null: build it.
+  const recognition::Map* map_7scenes = nullptr;
 };
 
 struct QueryOutcome {

@@ -108,4 +108,35 @@ Map buildMap(const Recording& rec, const FrameProcessorOptions& processing, cons
   return map;
 }
 
+LocalModel buildLocalModel(const Recording& rec, const FrameProcessorOptions& processing, const std::vector<int>& frames,
+                           const Eigen::Vector3d& gravity_world) {
+  const std::string where = rec.root().string();
+  if (frames.empty()) throw InputError(where, "no frame given for the local model");
+  for (int f : frames)
+    if (f < 0 || size_t(f) >= rec.size())
+      throw InputError(where, "frame " + std::to_string(f) + " is out of range (0.." + std::to_string(rec.size() - 1) + ")");
+  const auto& T0 = rec.info(size_t(frames.front())).T_world_camera;
+  if (frames.size() > 1)
+    for (int f : frames)
+      if (!rec.info(size_t(f)).T_world_camera)
+        throw InputError(where, "frame " + std::to_string(f) +
+                                    " has no pose: fusing several images into one local model needs the poses");
+  FrameProcessorOptions p = processing;
+  p.depth_thumbnail = false;
+  p.map_extras = true;
+  FrameProcessor proc(rec.calibration(), p);
+  std::vector<LocalModel> parts;
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> T_first_part;
+  for (int f : frames) {
+    parts.push_back(proc.process(rec.load(size_t(f))));
+    const auto& T = rec.info(size_t(f)).T_world_camera;
+    T_first_part.push_back(T0 && T ? Eigen::Isometry3d(T0->inverse() * *T) : Eigen::Isometry3d::Identity());
+  }
+  LocalModel m = parts.size() == 1 ? std::move(parts[0])
+                                   : fuseLocalModels(parts, T_first_part, processing.max_surfaces, processing.max_lines);
+  m.T_map_model = T0 ? *T0 : Eigen::Isometry3d::Identity();
+  if (T0 && !gravity_world.isZero()) m.gravity = T0->linear().transpose() * gravity_world.normalized();
+  return m;
+}
+
 }  // namespace facet::recognition

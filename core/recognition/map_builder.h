@@ -45,4 +45,12 @@ using BuildProgress = std::function<void(size_t done, size_t total)>;
 Map buildMap(const Recording& rec, const FrameProcessorOptions& processing, const MapBuildOptions& options,
              const BuildProgress& progress = {});
 
+// One local model from the given frames of `rec` (one viewpoint, several
+// viewing angles: fused into the first frame's frame through the poses; all
+// frames need poses when there are several). T_map_model is the first
+// frame's pose (identity without one). Throws InputError naming the
+// recording for a frame out of range or missing poses.
+LocalModel buildLocalModel(const Recording& rec, const FrameProcessorOptions& processing, const std::vector<int>& frames,
+                           const Eigen::Vector3d& gravity_world = Eigen::Vector3d::Zero());
+
 }  // namespace facet::recognition

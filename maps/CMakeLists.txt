@@ -1,4 +1,5 @@
 # facet_maps: storage and export (files other tools read). On core only.
-add_library(facet_maps ply_export.cpp features_json.cpp svg_plot.cpp eval_report.cpp recognition_report.cpp map_file.cpp)
+add_library(facet_maps ply_export.cpp features_json.cpp svg_plot.cpp eval_report.cpp recognition_report.cpp
+            map_file.cpp map_codec.cpp)
 target_link_libraries(facet_maps PUBLIC facet_core facet_features facet_eval PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(facet_maps PRIVATE ${FACET_WARNINGS})

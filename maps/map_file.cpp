@@ -1,181 +1,24 @@
 #include "maps/map_file.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <istream>
 #include <limits>
 #include <ostream>
-#include <set>
-#include <sstream>
-#include <stdexcept>
 
 #include "core/atomic_file.h"
-#include "core/descriptors/descriptor_spec.h"
 #include "core/error.h"
-#include "core/features/lines.h"
 #include "maps/map_file_format.h"
 
 namespace facet::maps {
 
 using recognition::LocalModel;
 using recognition::Map;
-using recognition::ModelLine;
-using recognition::ModelSurface;
 
 namespace {
 
 namespace fmt = format;
-
-// Normals and directions are normalised in double; 1e-3 catches a wrong
-// value, not rounding. Poses are orthonormalised when loaded and then only
-// composed, so their drift stays far below 1e-6.
-constexpr double kUnitTolerance = 1e-3;
-constexpr double kRigidTolerance = 1e-6;
-// features::LineType's values are 0 .. kColour; a new type appended there is
-// accepted here after a rebuild.
-constexpr int kLineTypeCount = int(features::LineType::kColour) + 1;
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-std::string at(size_t model, const char* kind, size_t index) {
-  return "local model " + std::to_string(model) + " " + kind + " " + std::to_string(index);
-}
-
-bool fitsU32(size_t n) { return n <= std::numeric_limits<uint32_t>::max(); }
-
-// nullptr when T is a rigid transform with finite entries.
-const char* poseProblem(const Eigen::Isometry3d& T) {
-  if (!T.matrix().allFinite()) return "is not finite";
-  if (T.matrix().row(3) != Eigen::RowVector4d(0, 0, 0, 1)) return "has a bottom row other than 0 0 0 1";
-  const Eigen::Matrix3d R = T.linear();
-  const double off = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  // Written so that a NaN (huge entries overflowing) fails too.
-  if (!(off <= kRigidTolerance && R.determinant() > 0))
-    return "is not rigid (its rotation is not a rotation)";
-  return nullptr;
-}
-
-bool unit(const Eigen::Vector3d& v) { return v.allFinite() && std::abs(v.norm() - 1) <= kUnitTolerance; }
-
-class Checker {
- public:
-  Checker(const std::string& name, const std::string& prefix) : name_(name), prefix_(prefix) {}
-
-  void map(const Map& map) {
-    try {
-      map.camera.check("");
-    } catch (const InputError& e) {
-      bad("the camera", e.problem());
-    }
-    if (!map.descriptor.empty()) {
-      try {
-        descriptor_cells_ = descriptors::parseDescriptor(map.descriptor).cells();
-      } catch (const std::invalid_argument& e) {
-        // One line: the parser's message ends with the whole grammar.
-        std::string why = e.what();
-        why = why.substr(0, std::min(why.find(". Valid forms"), why.find('\n')));
-        throw InputError(name_, prefix_ + why + " (not a descriptor this Facet knows)");
-      }
-    }
-    std::set<std::string> seen;
-    for (const auto& [param, value] : map.params) {
-      if (param.empty()) bad("the parameters", "a parameter has no name");
-      if (!std::isfinite(value)) bad("parameter " + param, "value " + num(value) + " is not finite");
-      if (!seen.insert(param).second) bad("parameter " + param, "appears twice");
-    }
-    for (const std::string* s : {&map.descriptor, &map.source})
-      if (!fitsU32(s->size())) bad("the map", "a string is longer than 4 GiB");
-    if (!fitsU32(map.params.size()) || !fitsU32(map.models.size()))
-      bad("the map", "more than 2^32 parameters or local models");
-    for (size_t m = 0; m < map.models.size(); ++m) model(map.models[m], m);
-  }
-
- private:
-  [[noreturn]] void bad(const std::string& where, const std::string& problem) const {
-    throw InputError(name_, prefix_ + where + ": " + problem);
-  }
-
-  void model(const LocalModel& lm, size_t m) {
-    const auto where = [&] { return "local model " + std::to_string(m); };
-    if (lm.id < 0 || size_t(lm.id) != m) bad(where(), "id " + std::to_string(lm.id) + " is not its index");
-    if (const char* p = poseProblem(lm.T_map_model)) bad(where(), std::string("T_map_model ") + p);
-    if (lm.source_frames.size() != lm.T_model_source.size())
-      bad(where(), std::to_string(lm.source_frames.size()) + " source frames but " +
-                       std::to_string(lm.T_model_source.size()) + " source poses");
-    if (!lm.gravity.allFinite() || (!lm.gravity.isZero() && std::abs(lm.gravity.norm() - 1) > 1e-3))
-      bad(where(), "gravity is neither a unit vector nor zero (unknown)");
-    for (size_t s = 0; s < lm.T_model_source.size(); ++s)
-      if (const char* p = poseProblem(lm.T_model_source[s]))
-        bad(at(m, "source", s), std::string("pose ") + p);
-    if (!fitsU32(lm.name.size()) || !fitsU32(lm.notes.size()) || !fitsU32(lm.source_frames.size()) ||
-        !fitsU32(lm.surfaces.size()) || !fitsU32(lm.lines.size()) ||
-        std::any_of(lm.source_frames.begin(), lm.source_frames.end(),
-                    [](const std::string& f) { return !fitsU32(f.size()); }))
-      bad(where(), "a string or list is too long for the format (4 GiB / 2^32 entries)");
-    for (size_t k = 0; k < lm.surfaces.size(); ++k) surface(lm.surfaces[k], m, k);
-    for (size_t k = 0; k < lm.lines.size(); ++k) line(lm.lines[k], m, k);
-  }
-
-  void surface(const ModelSurface& s, size_t m, size_t k) {
-    const auto where = [&] { return at(m, "surface", k); };
-    if (!unit(s.n))
-      bad(where(), "normal (" + num(s.n.x()) + ", " + num(s.n.y()) + ", " + num(s.n.z()) +
-                       ") is not a finite unit vector");
-    if (!(std::isfinite(s.rho_m) && s.centroid_m.allFinite() && s.R_model_surface.allFinite() &&
-          s.cov_s1_s2_rho.allFinite() && s.extent_m.allFinite() && std::isfinite(s.informativeness)))
-      bad(where(),
-          "holds a value that is not finite (rho, centroid, frame, covariance, extent or "
-          "informativeness)");
-    if (s.pixel_count < 0) bad(where(), "pixel count " + std::to_string(s.pixel_count) + " is negative");
-    if (!(std::isfinite(s.area_m2) && s.area_m2 >= 0))
-      bad(where(), "area " + num(s.area_m2) + " m^2 is invalid");
-    const descriptors::Histogram& h = s.descriptor;
-    if (h.cells.size() != h.weights.size())
-      bad(where(), "histogram has " + std::to_string(h.cells.size()) + " cells but " +
-                       std::to_string(h.weights.size()) + " weights");
-    if (!fitsU32(h.cells.size())) bad(where(), "histogram has more than 2^32 cells");
-    if (h.samples < 0) bad(where(), "histogram sample count " + std::to_string(h.samples) + " is negative");
-    for (const Eigen::Vector3f& p : s.samples_m)
-      if (!p.allFinite()) bad(where(), "a free-space sample is not finite");
-    if (!h.cells.empty() && descriptor_cells_ == 0)
-      bad(where(), "has a histogram but the map names no descriptor");
-    for (size_t i = 0; i < h.cells.size(); ++i) {
-      if (i > 0 && h.cells[i] <= h.cells[i - 1])
-        bad(where(), "histogram cells are not strictly increasing (entry " + std::to_string(i) + ")");
-      if (h.cells[i] >= uint32_t(descriptor_cells_))
-        bad(where(), "histogram cell " + std::to_string(h.cells[i]) + " is outside the descriptor's " +
-                         std::to_string(descriptor_cells_) + " cells");
-      if (!(std::isfinite(h.weights[i]) && h.weights[i] >= 0))
-        bad(where(), "histogram weight " + num(h.weights[i]) + " (entry " + std::to_string(i) +
-                         ") is not finite and >= 0");
-    }
-  }
-
-  void line(const ModelLine& l, size_t m, size_t k) {
-    const auto where = [&] { return at(m, "line", k); };
-    if (!(l.p0_m.allFinite() && l.p1_m.allFinite() && l.cov_p0_m2.allFinite() && l.cov_p1_m2.allFinite()))
-      bad(where(), "holds a value that is not finite (end point or covariance)");
-    if (!unit(l.direction)) bad(where(), "direction is not a finite unit vector");
-    if (!(std::isfinite(l.length_m) && l.length_m >= 0))
-      bad(where(), "length " + num(l.length_m) + " m is invalid");
-    if (l.type < 0 || l.type >= kLineTypeCount)
-      bad(where(), "line type " + std::to_string(l.type) + " is unknown (0-" +
-                       std::to_string(kLineTypeCount - 1) + "); a newer Facet may know it");
-    if (l.support_px < 0) bad(where(), "support " + std::to_string(l.support_px) + " px is negative");
-  }
-
-  const std::string& name_;
-  const std::string prefix_;
-  int descriptor_cells_ = 0;  // 0: the map has no descriptor
-};
-
-// ------------------------------------------------------------------ writing
 
 void encodePayload(const Map& map, fmt::ByteWriter& w) {
   w.i32(map.camera.width);
@@ -187,94 +30,10 @@ void encodePayload(const Map& map, fmt::ByteWriter& w) {
   w.u32(uint32_t(map.params.size()));
   for (const auto& [param, value] : map.params) w.str(param), w.f64(value);
   w.u32(uint32_t(map.models.size()));
-  for (const LocalModel& lm : map.models) {
-    w.i32(lm.id);
-    w.str(lm.name);
-    w.pose(lm.T_map_model);
-    // One count for both lists (checkMap() ensures they match; unchecked
-    // writes of a mismatch emit the shorter).
-    const size_t sources = std::min(lm.source_frames.size(), lm.T_model_source.size());
-    w.u32(uint32_t(sources));
-    for (size_t s = 0; s < sources; ++s) w.str(lm.source_frames[s]), w.pose(lm.T_model_source[s]);
-    w.str(lm.notes);
-    w.f64s(lm.gravity);
-    w.u32(uint32_t(lm.surfaces.size()));
-    for (const ModelSurface& s : lm.surfaces) {
-      w.f64s(s.n);
-      w.f64(s.rho_m);
-      w.f64s(s.centroid_m);
-      w.f64s(s.R_model_surface);
-      w.f64s(s.cov_s1_s2_rho);
-      w.f64s(s.extent_m);
-      w.i32(s.pixel_count);
-      w.f64(s.area_m2);
-      w.f64(s.informativeness);
-      const descriptors::Histogram& h = s.descriptor;
-      const size_t cells = std::min(h.cells.size(), h.weights.size());
-      w.i32(h.samples);
-      w.u32(uint32_t(cells));
-      for (size_t i = 0; i < cells; ++i) w.u32(h.cells[i]);
-      for (size_t i = 0; i < cells; ++i) w.f32(h.weights[i]);
-      w.u32(uint32_t(s.samples_m.size()));
-      for (const Eigen::Vector3f& p : s.samples_m) w.f32(p.x()), w.f32(p.y()), w.f32(p.z());
-    }
-    w.u32(uint32_t(lm.lines.size()));
-    for (const ModelLine& l : lm.lines) {
-      w.f64s(l.p0_m);
-      w.f64s(l.p1_m);
-      w.f64s(l.direction);
-      w.f64(l.length_m);
-      w.f64s(l.cov_p0_m2);
-      w.f64s(l.cov_p1_m2);
-      w.i32(l.type);
-      w.i32(l.support_px);
-    }
-  }
+  for (const LocalModel& lm : map.models) fmt::encodeModel(lm, w);
 }
 
-// ------------------------------------------------------------------ reading
-
-ModelSurface decodeSurface(fmt::ByteReader& r) {
-  ModelSurface s;
-  r.f64s(s.n);
-  s.rho_m = r.f64();
-  r.f64s(s.centroid_m);
-  r.f64s(s.R_model_surface);
-  r.f64s(s.cov_s1_s2_rho);
-  r.f64s(s.extent_m);
-  s.pixel_count = r.i32();
-  s.area_m2 = r.f64();
-  s.informativeness = r.f64();
-  descriptors::Histogram& h = s.descriptor;
-  h.samples = r.i32();
-  const uint32_t cells = r.count(fmt::kCellBytes, "histogram cells");
-  h.cells.resize(cells);
-  h.weights.resize(cells);
-  for (uint32_t& c : h.cells) c = r.u32();
-  for (float& v : h.weights) v = r.f32();
-  const uint32_t samples = r.count(fmt::kSampleBytes, "free-space samples");
-  s.samples_m.resize(samples);
-  for (Eigen::Vector3f& p : s.samples_m) {
-    const float x = r.f32(), y = r.f32(), z = r.f32();
-    p = Eigen::Vector3f(x, y, z);
-  }
-  return s;
-}
-
-ModelLine decodeLine(fmt::ByteReader& r) {
-  ModelLine l;
-  r.f64s(l.p0_m);
-  r.f64s(l.p1_m);
-  r.f64s(l.direction);
-  l.length_m = r.f64();
-  r.f64s(l.cov_p0_m2);
-  r.f64s(l.cov_p1_m2);
-  l.type = r.i32();
-  l.support_px = r.i32();
-  return l;
-}
-
-Map decodePayload(std::string_view payload, const std::string& name) {
+Map decodePayload(std::string_view payload, uint32_t version, const std::string& name) {
   fmt::ByteReader r(payload, name);
   Map map;
   r.setContext("the camera");
@@ -293,39 +52,15 @@ Map decodePayload(std::string_view payload, const std::string& name) {
     std::string param = r.str("parameter name");
     map.params.emplace_back(std::move(param), r.f64());
   }
-  const uint32_t models = r.count(fmt::kModelMinBytes, "local models");
-  map.models.resize(models);  // bounded: each takes >= kModelMinBytes of the payload
-  for (uint32_t m = 0; m < models; ++m) {
-    LocalModel& lm = map.models[m];
-    const std::string where = "local model " + std::to_string(m);
-    r.setContext(where);
-    lm.id = r.i32();
-    lm.name = r.str("name");
-    lm.T_map_model = r.pose();
-    const uint32_t sources = r.count(fmt::kSourceMinBytes, "source frames");
-    lm.source_frames.reserve(sources);
-    lm.T_model_source.reserve(sources);
-    for (uint32_t s = 0; s < sources; ++s) {
-      lm.source_frames.push_back(r.str("source frame name"));
-      lm.T_model_source.push_back(r.pose());
-    }
-    lm.notes = r.str("annotation");
-    r.f64s(lm.gravity);
-    const uint32_t surfaces = r.count(fmt::kSurfaceMinBytes, "surfaces");
-    lm.surfaces.reserve(surfaces);
-    for (uint32_t k = 0; k < surfaces; ++k) {
-      r.setContext(at(m, "surface", k));
-      lm.surfaces.push_back(decodeSurface(r));
-    }
-    r.setContext(where);
-    const uint32_t lines = r.count(fmt::kLineBytes, "lines");
-    lm.lines.reserve(lines);
-    for (uint32_t k = 0; k < lines; ++k) lm.lines.push_back(decodeLine(r));
-  }
+  const uint32_t models =
+      r.count(version == 1 ? fmt::kV1ModelMinBytes : fmt::kModelMinBytes, "local models");
+  map.models.reserve(models);  // bounded: each takes >= the minimum record of the payload
+  for (uint32_t m = 0; m < models; ++m)
+    map.models.push_back(fmt::decodeModel(r, version, "local model " + std::to_string(m)));
   if (r.remaining() != 0)
     r.fail("corrupt: " + std::to_string(r.remaining()) +
            " bytes of the payload are left over after the last local model");
-  Checker(name, "invalid map: ").map(map);
+  checkMap(map, name, "invalid map: ");
   return map;
 }
 
@@ -387,14 +122,10 @@ Map readMapUnguarded(std::istream& in, const std::string& name) {
                                " (two files joined, or one overwritten in place?)");
   if (fmt::crc32(payload.data(), payload.size()) != crc_expected)
     throw InputError(name, "corrupt: checksum mismatch (the file was damaged or partly written)");
-  return decodePayload(payload, name);
+  return decodePayload(payload, version, name);
 }
 
 }  // namespace
-
-void checkMap(const Map& map, const std::string& name, const std::string& prefix) {
-  Checker(name, prefix).map(map);
-}
 
 std::string format::encodeMapUnchecked(const Map& map) {
   std::string file(kHeaderBytes, '\0');  // the header is filled in once the payload is known

@@ -1,6 +1,7 @@
 // The byte-level pieces of the map file (layout: maps/map_file.h): the
 // CRC-32, little-endian field writers and a bounds-checked reader. Internal
-// to map_file.cpp, its tests and its fuzz target.
+// to the maps library (map_file.cpp, map_codec.cpp, map_database.cpp), its
+// tests and its fuzz target.
 #pragma once
 
 #include <array>
@@ -20,14 +21,22 @@ inline constexpr size_t kHeaderBytes = 8 + 4 + 8 + 4;  // magic, version, payloa
 
 // Smallest encodings of one element, so that a count read from the file can
 // be checked against the bytes left before anything is allocated for it.
+// Format version 2 (the one written); the v1 sizes are for reading old files.
 inline constexpr uint64_t kParamMinBytes = 4 + 8;  // empty name, value
 inline constexpr uint64_t kPoseBytes = 12 * sizeof(double);
 inline constexpr uint64_t kSourceMinBytes = 4 + kPoseBytes;  // empty name, pose
-inline constexpr uint64_t kModelMinBytes = 4 + 4 + kPoseBytes + 4 + 4 + 3 * 8 + 4 + 4;
-inline constexpr uint64_t kSurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4;  // 31 f64, pixels, empty histogram, no samples
-inline constexpr uint64_t kSampleBytes = 3 * 4;                        // f32 x3
-inline constexpr uint64_t kCellBytes = 4 + 4;                     // u32 cell + f32 weight
-inline constexpr uint64_t kLineBytes = 28 * 8 + 4 + 4;
+inline constexpr uint64_t kTagMinBytes = 4;                  // empty string
+// id, name, pose, sources, notes, tags, edited_utc, gravity, surfaces, lines, thumbnail
+inline constexpr uint64_t kModelMinBytes = 4 + 4 + kPoseBytes + 4 + 4 + 4 + 4 + 3 * 8 + 4 + 4 + 4;
+// 31 f64, pixels, empty histogram, no samples, no outline, no triangles, mean_rgb, ignored, label
+inline constexpr uint64_t kSurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4 + 4 + 4 + 3 * 4 + 1 + 4;
+inline constexpr uint64_t kSampleBytes = 3 * 4;  // f32 x3 (also an outline vertex)
+inline constexpr uint64_t kIndexBytes = 4;       // u32 outline triangle corner
+inline constexpr uint64_t kCellBytes = 4 + 4;    // u32 cell + f32 weight
+inline constexpr uint64_t kLineMinBytes = 28 * 8 + 4 + 4 + 1 + 4;  // ..., ignored, empty label
+inline constexpr uint64_t kV1ModelMinBytes = 4 + 4 + kPoseBytes + 4 + 4 + 3 * 8 + 4 + 4;
+inline constexpr uint64_t kV1SurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4;
+inline constexpr uint64_t kV1LineBytes = 28 * 8 + 4 + 4;
 
 namespace detail {
 constexpr std::array<uint32_t, 256> crcTable() {
@@ -148,6 +157,7 @@ class ByteReader {
   size_t position() const { return pos_; }
   // What is being read, for messages ("the map header", "local model 3").
   void setContext(std::string c) { context_ = std::move(c); }
+  const std::string& context() const { return context_; }
   [[noreturn]] void fail(const std::string& problem) const { throw InputError(name_, problem); }
 
  private:
@@ -168,5 +178,11 @@ class ByteReader {
 // The whole file (header and payload) for `map`, without checkMap(): for
 // tests and fuzz seeds that need a file holding invalid values.
 std::string encodeMapUnchecked(const recognition::Map& map);
+
+// One local model's record as in the payload of format `version` (1 or 2;
+// the writer only writes 2), and its reader, which checks the structure
+// (counts, lengths, flags 0/1) but not the values (checkLocalModel()).
+void encodeModel(const recognition::LocalModel& lm, ByteWriter& w);
+recognition::LocalModel decodeModel(ByteReader& r, uint32_t version, const std::string& context);
 
 }  // namespace facet::maps::format

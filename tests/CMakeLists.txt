@@ -56,7 +56,7 @@ if(FACET_FUZZ)
     elseif(t STREQUAL "map_file")
       # facet_maps is not instrumented: compile the reader and the descriptor
       # names it checks into the target.
-      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/maps/map_file.cpp
+      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/maps/map_file.cpp ${PROJECT_SOURCE_DIR}/maps/map_codec.cpp
                                        ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
     endif()
     target_link_libraries(fuzz_${t} PRIVATE facet_core_fuzz)

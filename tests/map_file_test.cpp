@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "maps/map_file_format.h"
+#include "map_samples.h"
 #include "test_support.h"
 
 namespace facet::maps {
@@ -25,190 +26,10 @@ using recognition::Map;
 using recognition::ModelLine;
 using recognition::ModelSurface;
 using test::TempDir;
-
-// ------------------------------------------------------------ test maps
-
-Eigen::Isometry3d randomPose(std::mt19937& rng) {
-  std::normal_distribution<double> g(0, 1);
-  const Eigen::Quaterniond q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q.toRotationMatrix();
-  T.translation() = Eigen::Vector3d(g(rng), g(rng), g(rng)) * 3;
-  return T;
-}
-
-Eigen::Matrix3d randomMatrix(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  Eigen::Matrix3d m;
-  for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = u(rng);
-  return m;
-}
-
-// Descriptor HSV16S: 48 cells.
-descriptors::Histogram randomHistogram(std::mt19937& rng) {
-  descriptors::Histogram h;
-  std::uniform_real_distribution<float> w(0.01f, 1.f);
-  float sum = 0;
-  for (uint32_t c = 0; c < 48; ++c)
-    if (rng() % 3 == 0) h.cells.push_back(c), h.weights.push_back(w(rng)), sum += h.weights.back();
-  for (float& v : h.weights) v /= sum;
-  h.samples = int(rng() % 5000) + 1;
-  return h;
-}
-
-ModelSurface randomSurface(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  ModelSurface s;
-  s.R_model_surface = randomPose(rng).linear();
-  s.n = s.R_model_surface.col(2);
-  s.centroid_m = Eigen::Vector3d(u(rng), u(rng), 2 + u(rng));
-  s.rho_m = -std::abs(s.n.dot(s.centroid_m)) - 0.1;
-  s.cov_s1_s2_rho = randomMatrix(rng) * 1e-4;
-  s.cov_s1_s2_rho(0, 1) = 4.9406564584124654e-324;                        // the smallest subnormal
-  s.extent_m = Eigen::Vector4d(-0.7 * std::abs(u(rng)), 0.9, -0.0, 0.1);  // -0.0 keeps its sign
-  s.pixel_count = int(rng() % 100000);
-  s.area_m2 = 1.5 * std::abs(u(rng));
-  s.informativeness = std::abs(u(rng)) * 1e-3;
-  s.descriptor = randomHistogram(rng);
-  for (int k = 0; k < int(rng() % 5); ++k) s.samples_m.push_back(Eigen::Vector3f(float(u(rng)), float(u(rng)), 2.f));
-  return s;
-}
-
-ModelLine randomLine(std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(-2, 2);
-  ModelLine l;
-  l.p0_m = Eigen::Vector3d(u(rng), u(rng), 3 + u(rng));
-  l.p1_m = Eigen::Vector3d(u(rng), u(rng), 3 + u(rng));
-  l.direction = (l.p1_m - l.p0_m).normalized();
-  l.length_m = (l.p1_m - l.p0_m).norm();
-  l.cov_p0_m2 = randomMatrix(rng) * 1e-6;
-  l.cov_p1_m2 = randomMatrix(rng) * 1e308;
-  l.type = int(rng() % 3);
-  l.support_px = int(rng() % 900);
-  return l;
-}
-
-Map randomMap(int models, uint32_t seed = 7) {
-  std::mt19937 rng(seed);
-  Map map;
-  map.camera = {320, 240, 262.5 + 1e-9, 263.0 / 3, 159.75, 119.25};
-  map.descriptor = "HSV16S";
-  map.source = "/data/7-scenes/chess/seq-01";
-  map.poses_known = false;  // not the default, so a reader that drops it fails
-  map.params = {
-      {"planes.min_pixels", 300}, {"lines.min_length_m", 0.1}, {"descriptors.max_samples", -1e-300}};
-  for (int m = 0; m < models; ++m) {
-    LocalModel lm;
-    lm.id = m;
-    lm.name = "frame-" + std::to_string(57 + 10 * m);
-    lm.T_map_model = randomPose(rng);
-    for (int s = 0; s <= m; ++s) {
-      lm.source_frames.push_back("frame-" + std::to_string(57 + 10 * m + s));
-      lm.T_model_source.push_back(s == 0 ? Eigen::Isometry3d::Identity() : randomPose(rng));
-    }
-    lm.notes = m == 1 ? "Küche – Fenster links\nzweite Zeile ✓" : "";
-    if (m == 0) lm.gravity = Eigen::Vector3d(0.1, 0.9, 0.3).normalized();
-    for (int k = 0; k < 2 + m; ++k) lm.surfaces.push_back(randomSurface(rng));
-    lm.surfaces.back().descriptor = {};  // a surface without a histogram
-    for (int k = 0; k < 1 + 2 * m; ++k) lm.lines.push_back(randomLine(rng));
-    map.models.push_back(std::move(lm));
-  }
-  return map;
-}
-
-// One model, one surface, one line, one source: small enough to cut at every byte.
-Map smallMap() {
-  Map map = randomMap(1, 3);
-  map.models[0].surfaces.resize(1);
-  map.models[0].lines.resize(1);
-  map.models[0].surfaces[0].descriptor = {{2, 5, 40}, {0.25f, 0.5f, 0.25f}, 12};
-  return map;
-}
-
-// ------------------------------------------------------------ comparison
-
-bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-template <typename A>
-::testing::AssertionResult sameBitsAll(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<A>& b) {
-  for (Eigen::Index i = 0; i < a.size(); ++i)
-    if (!sameBits(a.derived().data()[i], b.derived().data()[i]))
-      return ::testing::AssertionFailure()
-             << "coefficient " << i << ": " << a.derived().data()[i] << " vs " << b.derived().data()[i];
-  return ::testing::AssertionSuccess();
-}
-
-void expectSameSurface(const ModelSurface& a, const ModelSurface& b) {
-  EXPECT_TRUE(sameBitsAll(a.n, b.n));
-  EXPECT_TRUE(sameBits(a.rho_m, b.rho_m));
-  EXPECT_TRUE(sameBitsAll(a.centroid_m, b.centroid_m));
-  EXPECT_TRUE(sameBitsAll(a.R_model_surface, b.R_model_surface));
-  EXPECT_TRUE(sameBitsAll(a.cov_s1_s2_rho, b.cov_s1_s2_rho));
-  EXPECT_TRUE(sameBitsAll(a.extent_m, b.extent_m));
-  EXPECT_EQ(a.pixel_count, b.pixel_count);
-  EXPECT_TRUE(sameBits(a.area_m2, b.area_m2));
-  EXPECT_TRUE(sameBits(a.informativeness, b.informativeness));
-  EXPECT_EQ(a.descriptor.cells, b.descriptor.cells);
-  ASSERT_EQ(a.descriptor.weights.size(), b.descriptor.weights.size());
-  for (size_t i = 0; i < a.descriptor.weights.size(); ++i)
-    EXPECT_EQ(0, std::memcmp(&a.descriptor.weights[i], &b.descriptor.weights[i], sizeof(float))) << "weight " << i;
-  EXPECT_EQ(a.descriptor.samples, b.descriptor.samples);
-  ASSERT_EQ(a.samples_m.size(), b.samples_m.size());
-  for (size_t i = 0; i < a.samples_m.size(); ++i)
-    EXPECT_EQ(0, std::memcmp(a.samples_m[i].data(), b.samples_m[i].data(), 3 * sizeof(float))) << "sample " << i;
-}
-
-void expectSameLine(const ModelLine& a, const ModelLine& b) {
-  EXPECT_TRUE(sameBitsAll(a.p0_m, b.p0_m));
-  EXPECT_TRUE(sameBitsAll(a.p1_m, b.p1_m));
-  EXPECT_TRUE(sameBitsAll(a.direction, b.direction));
-  EXPECT_TRUE(sameBits(a.length_m, b.length_m));
-  EXPECT_TRUE(sameBitsAll(a.cov_p0_m2, b.cov_p0_m2));
-  EXPECT_TRUE(sameBitsAll(a.cov_p1_m2, b.cov_p1_m2));
-  EXPECT_EQ(a.type, b.type);
-  EXPECT_EQ(a.support_px, b.support_px);
-}
-
-void expectSameMap(const Map& a, const Map& b) {
-  EXPECT_EQ(a.camera.width, b.camera.width);
-  EXPECT_EQ(a.camera.height, b.camera.height);
-  EXPECT_TRUE(sameBits(a.camera.fx, b.camera.fx));
-  EXPECT_TRUE(sameBits(a.camera.fy, b.camera.fy));
-  EXPECT_TRUE(sameBits(a.camera.cx, b.camera.cx));
-  EXPECT_TRUE(sameBits(a.camera.cy, b.camera.cy));
-  EXPECT_EQ(a.descriptor, b.descriptor);
-  EXPECT_EQ(a.source, b.source);
-  EXPECT_EQ(a.poses_known, b.poses_known);
-  ASSERT_EQ(a.params.size(), b.params.size());
-  for (size_t i = 0; i < a.params.size(); ++i) {
-    EXPECT_EQ(a.params[i].first, b.params[i].first);
-    EXPECT_TRUE(sameBits(a.params[i].second, b.params[i].second)) << a.params[i].first;
-  }
-  ASSERT_EQ(a.models.size(), b.models.size());
-  for (size_t m = 0; m < a.models.size(); ++m) {
-    SCOPED_TRACE("local model " + std::to_string(m));
-    const LocalModel &x = a.models[m], &y = b.models[m];
-    EXPECT_EQ(x.id, y.id);
-    EXPECT_EQ(x.name, y.name);
-    EXPECT_TRUE(sameBitsAll(x.T_map_model.matrix(), y.T_map_model.matrix()));
-    EXPECT_EQ(x.source_frames, y.source_frames);
-    ASSERT_EQ(x.T_model_source.size(), y.T_model_source.size());
-    for (size_t s = 0; s < x.T_model_source.size(); ++s)
-      EXPECT_TRUE(sameBitsAll(x.T_model_source[s].matrix(), y.T_model_source[s].matrix())) << "source " << s;
-    EXPECT_EQ(x.notes, y.notes);
-    EXPECT_TRUE(sameBitsAll(x.gravity, y.gravity));
-    ASSERT_EQ(x.surfaces.size(), y.surfaces.size());
-    for (size_t k = 0; k < x.surfaces.size(); ++k) {
-      SCOPED_TRACE("surface " + std::to_string(k));
-      expectSameSurface(x.surfaces[k], y.surfaces[k]);
-    }
-    ASSERT_EQ(x.lines.size(), y.lines.size());
-    for (size_t k = 0; k < x.lines.size(); ++k) {
-      SCOPED_TRACE("line " + std::to_string(k));
-      expectSameLine(x.lines[k], y.lines[k]);
-    }
-  }
-}
+using test::expectSameMap;
+using test::randomMap;
+using test::sameBits;
+using test::smallMap;
 
 // ------------------------------------------------------------ byte helpers
 
@@ -308,10 +129,180 @@ TEST(MapFile, MinimumElementSizesMatchTheEncoding) {
   const size_t with_surface = encode(map).size();
   EXPECT_EQ(with_surface - with_source, format::kSurfaceMinBytes);
   map.models[0].lines.emplace_back();
-  EXPECT_EQ(encode(map).size() - with_surface, format::kLineBytes);
+  const size_t with_line = encode(map).size();
+  EXPECT_EQ(with_line - with_surface, format::kLineMinBytes);
+  map.models[0].tags.push_back("");
+  EXPECT_EQ(encode(map).size() - with_line, format::kTagMinBytes);
+  map.models[0].tags.clear();
   map.descriptor = "RGB8";
   map.models[0].surfaces[0].descriptor = {{1}, {1.f}, 1};
-  EXPECT_EQ(encode(map).size() - (with_surface + format::kLineBytes + 4), format::kCellBytes);
+  EXPECT_EQ(encode(map).size() - (with_line + 4), format::kCellBytes);
+  // The features blob: the v2 lists without the 5 bytes of flags each.
+  map.models[0].surfaces[0].descriptor = {};
+  EXPECT_EQ(encodeModelFeatures(map.models[0]).size(),
+            4 + format::kSurfaceMinBytes - 5 + 4 + format::kLineMinBytes - 5);
+  EXPECT_EQ(format::kLineMinBytes - 5, format::kV1LineBytes);
+}
+
+TEST(MapFile, IdsNeedNotBeIndices) {
+  Map map = randomMap(3);
+  map.models[0].id = 17;
+  map.models[2].id = 4;
+  expectSameMap(map, decode(encode(map)));
+}
+
+TEST(MapFile, LocalModelRecordRoundTripsAndIsThePayloadsRecord) {
+  const Map map = randomMap(3);
+  const LocalModel& lm = map.models[2];
+  const std::string record = encodeLocalModel(lm);
+  Map one;
+  one.models.push_back(decodeLocalModel(record, "log"));
+  Map expected;
+  expected.models.push_back(lm);
+  expectSameMap(expected, one);
+  // The file's payload holds exactly these bytes for the model.
+  EXPECT_NE(encode(map).find(record), std::string::npos);
+  EXPECT_INPUT_ERROR(decodeLocalModel(record + "x", "log", "local model id 2"),
+                     "log: corrupt: 1 bytes are left over after local model id 2");
+  EXPECT_INPUT_ERROR(decodeLocalModel(record.substr(0, record.size() - 3), "log", "local model id 2"),
+                     "log: corrupt:");
+}
+
+TEST(MapFile, FeaturesBlobRoundTripsWithoutTheFlags) {
+  const Map map = randomMap(3);
+  LocalModel lm = map.models[1];
+  LocalModel back;
+  decodeModelFeatures(encodeModelFeatures(lm), &back, "db", "local model id 1");
+  for (auto& s : lm.surfaces) s.ignored = false, s.label.clear();
+  for (auto& l : lm.lines) l.ignored = false, l.label.clear();
+  back.id = lm.id, back.name = lm.name, back.T_map_model = lm.T_map_model, back.notes = lm.notes;
+  back.source_frames = lm.source_frames, back.T_model_source = lm.T_model_source, back.tags = lm.tags;
+  back.edited_utc = lm.edited_utc, back.gravity = lm.gravity, back.thumbnail_jpeg = lm.thumbnail_jpeg;
+  Map a, b;
+  a.models.push_back(lm);
+  b.models.push_back(back);
+  expectSameMap(a, b);
+  const std::string blob = encodeModelFeatures(map.models[1]);
+  EXPECT_INPUT_ERROR(decodeModelFeatures(blob.substr(0, blob.size() - 1), &back, "db", "local model id 1"),
+                     "db: corrupt: local model id 1 has 3 lines, more than the");
+}
+
+// ------------------------------------------------------------ format version 1
+
+// The v1 writer, rebuilt from its documented layout (map_file.h): v1 files
+// are the migration path and must keep loading.
+std::string encodeV1(const Map& map) {
+  std::string payload;
+  format::ByteWriter w(&payload);
+  w.i32(map.camera.width);
+  w.i32(map.camera.height);
+  for (double v : {map.camera.fx, map.camera.fy, map.camera.cx, map.camera.cy}) w.f64(v);
+  w.str(map.descriptor);
+  w.str(map.source);
+  w.u8(map.poses_known ? 1 : 0);
+  w.u32(uint32_t(map.params.size()));
+  for (const auto& [param, value] : map.params) w.str(param), w.f64(value);
+  w.u32(uint32_t(map.models.size()));
+  for (const LocalModel& lm : map.models) {
+    w.i32(lm.id);
+    w.str(lm.name);
+    w.pose(lm.T_map_model);
+    w.u32(uint32_t(lm.source_frames.size()));
+    for (size_t i = 0; i < lm.source_frames.size(); ++i) w.str(lm.source_frames[i]), w.pose(lm.T_model_source[i]);
+    w.str(lm.notes);  // "annotation" in v1
+    w.f64s(lm.gravity);
+    w.u32(uint32_t(lm.surfaces.size()));
+    for (const ModelSurface& s : lm.surfaces) {
+      w.f64s(s.n);
+      w.f64(s.rho_m);
+      w.f64s(s.centroid_m);
+      w.f64s(s.R_model_surface);
+      w.f64s(s.cov_s1_s2_rho);
+      w.f64s(s.extent_m);
+      w.i32(s.pixel_count);
+      w.f64(s.area_m2);
+      w.f64(s.informativeness);
+      w.i32(s.descriptor.samples);
+      w.u32(uint32_t(s.descriptor.cells.size()));
+      for (uint32_t c : s.descriptor.cells) w.u32(c);
+      for (float v : s.descriptor.weights) w.f32(v);
+      w.u32(uint32_t(s.samples_m.size()));
+      for (const Eigen::Vector3f& p : s.samples_m) w.f32(p.x()), w.f32(p.y()), w.f32(p.z());
+    }
+    w.u32(uint32_t(lm.lines.size()));
+    for (const ModelLine& l : lm.lines) {
+      w.f64s(l.p0_m);
+      w.f64s(l.p1_m);
+      w.f64s(l.direction);
+      w.f64(l.length_m);
+      w.f64s(l.cov_p0_m2);
+      w.f64s(l.cov_p1_m2);
+      w.i32(l.type);
+      w.i32(l.support_px);
+    }
+  }
+  std::string file;
+  format::ByteWriter h(&file);
+  h.bytes(format::kMagic, sizeof format::kMagic);
+  h.u32(1);
+  h.u64(payload.size());
+  h.u32(format::crc32(payload.data(), payload.size()));
+  return file + payload;
+}
+
+// What a v1 file can hold: the new fields at their defaults.
+Map v1Subset(Map map) {
+  for (LocalModel& lm : map.models) {
+    lm.tags.clear();
+    lm.edited_utc.clear();
+    lm.thumbnail_jpeg.clear();
+    for (ModelSurface& s : lm.surfaces) {
+      s.outline_m.clear();
+      s.outline_triangles.clear();
+      s.mean_rgb.setZero();
+      s.ignored = false;
+      s.label.clear();
+    }
+    for (ModelLine& l : lm.lines) l.ignored = false, l.label.clear();
+  }
+  return map;
+}
+
+TEST(MapFileV1, ReadsEveryFieldWithDefaultsForTheNewOnes) {
+  const Map v1 = v1Subset(randomMap(3));
+  ASSERT_FALSE(v1.models[1].notes.empty());
+  const std::string bytes = encodeV1(v1);
+  const Map back = decode(bytes);
+  expectSameMap(v1, back);
+  // Saved again it becomes v2; reading that gives the same map.
+  const std::string v2 = encode(back);
+  EXPECT_EQ(v2[8], 2);
+  expectSameMap(v1, decode(v2));
+}
+
+TEST(MapFileV1, ChecksAndErrorsUseV1Sizes) {
+  const std::string bytes = encodeV1(v1Subset(smallMap()));
+  for (size_t n = format::kHeaderBytes; n < bytes.size(); ++n)
+    EXPECT_INPUT_ERROR(decode(resealed(bytes.substr(0, n))), "test.fmap: corrupt:") << "cut at " << n;
+  Map bad = v1Subset(smallMap());
+  bad.models[0].lines[0].type = 9;
+  EXPECT_INPUT_ERROR(decode(encodeV1(bad)), "test.fmap: invalid map: local model 0 line 0: line type 9");
+}
+
+// A file the v1 writer itself wrote (smallMap() with notes "Flur\n", before
+// the format went to v2): guards against encodeV1() sharing a misreading.
+TEST(MapFileV1, FileWrittenByTheV1WriterLoads) {
+  const fs::path golden = test::sourceDir() / "tests" / "golden" / "map_v1_small.fmap";
+  const Map map = loadMap(golden);
+  ASSERT_EQ(map.models.size(), 1u);
+  EXPECT_EQ(map.models[0].notes, "Flur\n");
+  EXPECT_EQ(map.descriptor, "HSV16S");
+  EXPECT_EQ(map.source, "/data/7-scenes/chess/seq-01");
+  ASSERT_EQ(map.models[0].surfaces.size(), 1u);
+  EXPECT_EQ(map.models[0].surfaces[0].descriptor.cells, (std::vector<uint32_t>{2, 5, 40}));
+  ASSERT_EQ(map.models[0].lines.size(), 1u);
+  EXPECT_FALSE(map.models[0].lines[0].ignored);
+  EXPECT_TRUE(map.models[0].tags.empty());
 }
 
 // ------------------------------------------------------------ broken files
@@ -329,7 +320,7 @@ TEST(MapFileErrors, NewerAndImpossibleVersions) {
   std::string bytes = encode(smallMap());
   putU32(&bytes, 8, 7);
   EXPECT_INPUT_ERROR(decode(bytes),
-                     "test.fmap: map format version 7 is newer than this Facet reads (1); rebuild the map or "
+                     "test.fmap: map format version 7 is newer than this Facet reads (2); rebuild the map or "
                      "update Facet");
   // A newer version may lay out the rest of its header differently: the
   // version alone decides.
@@ -380,6 +371,18 @@ TEST(MapFileErrors, TrailingBytesAreRejected) {
   EXPECT_INPUT_ERROR(decode(encode(smallMap()) + "x"), "corrupt: the file goes on after the end of the map");
 }
 
+TEST(MapFileErrors, FlagOtherThanZeroOrOne) {
+  Map map = smallMap();
+  map.models[0].lines[0].label.clear();
+  map.models[0].lines[0].ignored = true;
+  map.models[0].thumbnail_jpeg.clear();
+  std::string bytes = encode(map);
+  // The model ends with the line's flag, its empty label and the empty thumbnail.
+  ASSERT_EQ(bytes[bytes.size() - 9], 1);
+  bytes[bytes.size() - 9] = 2;
+  EXPECT_INPUT_ERROR(decode(resealed(bytes)), "corrupt: local model 0 line 0: ignored flag is 2, not 0 or 1");
+}
+
 TEST(MapFileErrors, LengthFieldDisagreeingWithTheContent) {
   const std::string bytes = encode(smallMap());
   EXPECT_INPUT_ERROR(decode(resealed(bytes + std::string(4, '\0'))),
@@ -393,22 +396,35 @@ TEST(MapFileErrors, LengthFieldDisagreeingWithTheContent) {
 
 TEST(MapFileErrors, CountsAreCheckedAgainstTheBytesLeft) {
   Map map = smallMap();
-  map.models[0].surfaces.clear();
-  map.models[0].lines.clear();
+  LocalModel& lm = map.models[0];
+  lm.surfaces.clear();
+  lm.lines.clear();
+  lm.tags.clear();
+  lm.edited_utc.clear();
+  lm.thumbnail_jpeg.clear();
   const std::string bytes = encode(map);
-  // With no surfaces and no lines the model ends with their two u32 counts.
+  // With no surfaces, lines and thumbnail the model ends with their three u32 counts.
   std::string huge = bytes;
-  putU32(&huge, huge.size() - 8, 4000000000u);
+  putU32(&huge, huge.size() - 12, 4000000000u);
   EXPECT_INPUT_ERROR(decode(resealed(huge)),
-                     "corrupt: local model 0 has 4000000000 surfaces, more than the 4 bytes left can hold");
+                     "corrupt: local model 0 has 4000000000 surfaces, more than the 8 bytes left can hold");
   huge = bytes;
-  putU32(&huge, huge.size() - 4, 0xFFFFFFFFu);
+  putU32(&huge, huge.size() - 8, 0xFFFFFFFFu);
   EXPECT_INPUT_ERROR(decode(resealed(huge)), "corrupt: local model 0 has 4294967295 lines");
-  // The annotation ("") is the string before the gravity (3 f64) and them.
   huge = bytes;
-  putU32(&huge, huge.size() - 8 - 24 - 4, 1u << 31);
+  putU32(&huge, huge.size() - 4, 5);
+  EXPECT_INPUT_ERROR(decode(resealed(huge)), "corrupt: local model 0: thumbnail of 5 bytes, but only 0 bytes");
+  // Before the gravity (3 f64): the notes (""), the tag count and the edit time ("").
+  huge = bytes;
+  putU32(&huge, huge.size() - 12 - 24 - 4, 1u << 30);
+  EXPECT_INPUT_ERROR(decode(resealed(huge)), "corrupt: local model 0: edit time of 1073741824 bytes");
+  huge = bytes;
+  putU32(&huge, huge.size() - 12 - 24 - 8, 1u << 30);
+  EXPECT_INPUT_ERROR(decode(resealed(huge)), "corrupt: local model 0 has 1073741824 tags");
+  huge = bytes;
+  putU32(&huge, huge.size() - 12 - 24 - 12, 1u << 31);
   EXPECT_INPUT_ERROR(decode(resealed(huge)),
-                     "corrupt: local model 0: annotation of 2147483648 bytes, but only 32 bytes are left");
+                     "corrupt: local model 0: notes of 2147483648 bytes, but only 44 bytes are left");
   // The model count sits after the params; an empty map ends with it.
   std::string models = encode(Map{});
   putU32(&models, models.size() - 4, 123456789u);
@@ -437,7 +453,23 @@ TEST(MapFileErrors, ImpossibleValuesAreRejectedOnReadAndWrite) {
       {"param twice", [](Map* m) { m->params.push_back(m->params[0]); },
        "parameter planes.min_pixels: appears twice"},
       {"param name", [](Map* m) { m->params[0].first = ""; }, "the parameters: a parameter has no name"},
-      {"id", [](Map* m) { m->models[1].id = 0; }, "local model 1: id 0 is not its index"},
+      {"id", [](Map* m) { m->models[1].id = 0; }, "local model 1: id 0 appears twice (ids are unique)"},
+      {"negative id", [](Map* m) { m->models[0].id = -2; }, "local model 0: id -2 is negative"},
+      {"empty tag", [](Map* m) { m->models[1].tags.push_back(""); }, "local model 1: a tag is empty"},
+      {"tag twice", [](Map* m) { m->models[1].tags.push_back("kitchen"); },
+       "local model 1: tag \"kitchen\" appears twice"},
+      {"edit time", [](Map* m) { m->models[1].edited_utc = "2026-12-18 14:20"; },
+       "local model 1: edit time \"2026-12-18 14:20\" is not of the form 2026-12-18T14:20:00Z"},
+      {"thumbnail", [](Map* m) { m->models[1].thumbnail_jpeg = {0x89, 'P', 'N', 'G'}; },
+       "local model 1: the thumbnail is not a JPEG image"},
+      {"triangle corners", [](Map* m) { m->models[1].surfaces[0].outline_triangles.pop_back(); },
+       "local model 1 surface 0: outline has"},
+      {"triangle vertex", [](Map* m) { m->models[1].surfaces[1].outline_triangles[2] = 99; },
+       "local model 1 surface 1: outline triangle corner 2 is vertex 99 of"},
+      {"outline nan", [=](Map* m) { m->models[0].surfaces[0].outline_m[1].y() = float(nan); },
+       "local model 0 surface 0: an outline vertex is not finite"},
+      {"mean colour", [](Map* m) { m->models[0].surfaces[1].mean_rgb.x() = 1.5f; },
+       "local model 0 surface 1: mean colour (1.5, 1, 0) is outside 0..1"},
       {"pose", [=](Map* m) { m->models[1].T_map_model(0, 3) = inf; },
        "local model 1: T_map_model is not finite"},
       {"rotation", [](Map* m) { m->models[0].T_map_model.linear() *= 1.01; },
@@ -542,8 +574,8 @@ TEST(MapFilePaths, FailedSaveLeavesTheOldMapUntouched) {
   saveMap(old, path);
   const auto before = test::readBytes(path);
   Map bad = randomMap(2);
-  bad.models[1].id = 5;
-  EXPECT_INPUT_ERROR(saveMap(bad, path), path.string() + ": cannot save an invalid map: local model 1: id 5");
+  bad.models[1].id = -5;
+  EXPECT_INPUT_ERROR(saveMap(bad, path), path.string() + ": cannot save an invalid map: local model 1: id -5");
   EXPECT_EQ(test::readBytes(path), before);
   EXPECT_FALSE(fs::exists(path.string() + ".tmp"));
   // A rename that fails (a folder is in the way) removes its temporary file.
@@ -559,13 +591,21 @@ TEST(MapFileSeeds, DISABLED_WriteFuzzSeeds) {
   fs::create_directories(dir);
   Map small = smallMap();
   small.models[0].notes = "Flur\n";
+  small.models[0].tags = {"Flur"};
+  small.models[0].edited_utc = "2026-12-18T14:20:00Z";
+  small.models[0].thumbnail_jpeg = {0xFF, 0xD8, 0xFF, 0xD9};
+  small.models[0].lines[0].label = "Kante";
   const std::string valid = encode(small);
   test::writeText(dir / "small.fmap", valid);
   test::writeText(dir / "truncated.fmap", valid.substr(0, valid.size() / 2));
   test::writeText(dir / "empty_map.fmap", encode(Map{}));
+  test::writeText(dir / "small_v1.fmap", encodeV1(v1Subset(small)));
   Map bad = small;
   bad.models[0].surfaces[0].descriptor.cells = {5, 2, 40};
   test::writeText(dir / "unsorted_cells.fmap", format::encodeMapUnchecked(bad));
+  bad = small;
+  bad.models[0].surfaces[0].outline_triangles[1] = 77;
+  test::writeText(dir / "bad_triangle.fmap", format::encodeMapUnchecked(bad));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// libFuzzer target: readMap (the binary map file). Only InputError may
-// escape, and a map that reads must write back to exactly the bytes read
-// (so writer and reader agree on what is valid, and nothing is lost).
+// libFuzzer target: readMap (the binary map file, versions 1 and 2). Only
+// InputError may escape, and a v2 map that reads must write back to exactly
+// the bytes read (so writer and reader agree on what is valid, and nothing is
+// lost); a v1 map writes as v2, which must read back and write the same.
 #include <sstream>
 #include <string>
 
@@ -16,7 +17,14 @@ void readAndRewrite(const std::string& bytes) {
     const facet::recognition::Map map = facet::maps::readMap(in, "fuzz-input");
     std::ostringstream out;
     facet::maps::writeMap(map, out, "rewrite");  // an InputError here lacks "fuzz-input": a trap
-    if (out.str() != bytes) __builtin_trap();
+    if (bytes[8] == 1) {  // read, so the header is there: v1 is upgraded on writing
+      std::istringstream again(out.str());
+      std::ostringstream out2;
+      facet::maps::writeMap(facet::maps::readMap(again, "rewrite"), out2, "rewrite");
+      if (out2.str() != out.str()) __builtin_trap();
+    } else if (out.str() != bytes) {
+      __builtin_trap();
+    }
   });
 }
 

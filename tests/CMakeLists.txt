@@ -21,6 +21,15 @@ foreach(src IN LISTS FACET_CPU_TEST_SOURCES)
   gtest_discover_tests(${name} PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# The map database tests damage and inspect files with SQL behind the
+# library's back (facet_maps links SQLite privately).
+find_package(SQLite3 REQUIRED)
+foreach(name map_database_test map_database_crash_test)
+  if(TARGET ${name})
+    target_link_libraries(${name} PRIVATE SQLite::SQLite3)
+  endif()
+endforeach()
+
 # libFuzzer targets, one per text parser plus the image decoders. The core
 # sources are compiled a second time with coverage instrumentation and the
 # sanitizers (facet_core itself stays uninstrumented). Run them with

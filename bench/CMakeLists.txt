@@ -31,3 +31,9 @@ target_link_libraries(facet_recognition_bench PRIVATE facet_recognition facet_ev
 target_compile_definitions(facet_recognition_bench PRIVATE FACET_DATA_DIR="${FACET_DATA_DIR}"
                            FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(facet_recognition_bench PRIVATE ${FACET_WARNINGS})
+
+# The map database (maps/map_database.h) at 1000 local models: open + load,
+# one edit committed, undo.
+add_executable(facet_map_database_bench map_database_bench.cpp)
+target_link_libraries(facet_map_database_bench PRIVATE facet_maps benchmark::benchmark_main)
+target_compile_options(facet_map_database_bench PRIVATE ${FACET_WARNINGS})

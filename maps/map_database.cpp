@@ -158,7 +158,10 @@ void settleOldMap(const fs::path& path) {
 
 void writeNewDatabase(const fs::path& file, const Map& map, const std::string& where) {
   sql::Connection db(sql::fileUri(file, "mode=rwc"), SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, where);
-  db.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
+  // 16 KiB pages: a local model's ~100 KB of blobs spans 7 overflow pages
+  // rather than 26 (loading walks fewer pages), while an edit's WAL frames
+  // stay small. Set before the first write; WAL fixes it for good.
+  db.exec("PRAGMA page_size=16384; PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;");
   sql::Transaction t(db);
   db.exec(("PRAGMA application_id=" + std::to_string(schema::kApplicationId)).c_str());
   db.exec(schema::kCreateSql);
@@ -290,6 +293,9 @@ MapDatabase MapDatabase::open(const fs::path& path, OpenMode mode) {
   sql::Connection& db = impl->db;
   sqlite3_busy_timeout(db.get(), kBusyTimeoutMs);
   try {
+    // Reads straight from the page cache instead of copying each page
+    // (loading reads every blob once; SQLite caps this at its compiled maximum).
+    db.exec("PRAGMA mmap_size=1073741824");
     if (db.scalar("PRAGMA application_id") != schema::kApplicationId)
       throw InputError(path, "not a Facet map database (a SQLite database of another program)");
     const int version = int(db.scalar("PRAGMA user_version"));

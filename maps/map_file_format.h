@@ -39,23 +39,34 @@ inline constexpr uint64_t kV1SurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4;
 inline constexpr uint64_t kV1LineBytes = 28 * 8 + 4 + 4;
 
 namespace detail {
-constexpr std::array<uint32_t, 256> crcTable() {
-  std::array<uint32_t, 256> t{};
+// Slicing-by-8 tables: kCrcTables[0] is the classic byte table, [k] the CRC
+// of a byte followed by k zero bytes; 8 bytes per step instead of 1 (a map
+// database checks ~100 MB of blobs when it loads 1000 local models).
+constexpr std::array<std::array<uint32_t, 256>, 8> crcTables() {
+  std::array<std::array<uint32_t, 256>, 8> t{};
   for (uint32_t i = 0; i < 256; ++i) {
     uint32_t c = i;
     for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
+    t[0][i] = c;
   }
+  for (uint32_t i = 0; i < 256; ++i)
+    for (int k = 1; k < 8; ++k) t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFFu];
   return t;
 }
-inline constexpr std::array<uint32_t, 256> kCrcTable = crcTable();
+inline constexpr std::array<std::array<uint32_t, 256>, 8> kCrcTables = crcTables();
 }  // namespace detail
 
 // zlib's crc32(): crc32(crc32(0, a), b) == crc32(0, a + b).
 inline uint32_t crc32(const void* data, size_t size, uint32_t crc = 0) {
   const auto* p = static_cast<const unsigned char*>(data);
+  const auto& t = detail::kCrcTables;
   crc = ~crc;
-  for (size_t i = 0; i < size; ++i) crc = detail::kCrcTable[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
+  for (; size >= 8; size -= 8, p += 8) {
+    const uint32_t lo = crc ^ (uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24);
+    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^ t[3][p[4]] ^
+          t[2][p[5]] ^ t[1][p[6]] ^ t[0][p[7]];
+  }
+  for (; size > 0; --size, ++p) crc = t[0][(crc ^ *p) & 0xFFu] ^ (crc >> 8);
   return ~crc;
 }
 

@@ -99,7 +99,9 @@ TEST(MapDatabaseCrash, KilledDuringSaveLeavesTheOldOrTheNewMap) {
   const States s;
   saveMapDatabase(s.a, path);
   std::mt19937 rng(1812);
-  std::uniform_int_distribution<int> delay_us(0, 50000);
+  // A whole save (a new file, several fsyncs, a rename) takes tens of ms:
+  // a longer range reaches past its rename too.
+  std::uniform_int_distribution<int> delay_us(0, 150000);
   std::map<std::string, int> seen;
   for (int trial = 0; trial < 30; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));

@@ -336,9 +336,9 @@ TEST(MapDatabaseErrors, GarbageInsideThePagesIsCaught) {
   const fs::path path = dir / "m.facetmap";
   saveMapDatabase(randomMap(3), path);
   std::string bytes = readFile(path);
-  const size_t page = 4096;
-  ASSERT_GT(bytes.size(), 4 * page);
-  for (size_t i = 0; i < page; ++i) bytes[2 * page + i] = char(0xA5 ^ i);
+  const size_t page = size_t(uint8_t(bytes[16])) << 8 | uint8_t(bytes[17]);  // the header's page size
+  ASSERT_GE(bytes.size(), 3 * page);
+  for (size_t i = 0; i < page; ++i) bytes[page + i] = char(0xA5 ^ i);  // all of page 2
   writeText(dir / "bad.facetmap", bytes);
   try {
     MapDatabase db = MapDatabase::open(dir / "bad.facetmap");
@@ -411,13 +411,13 @@ TEST(MapDatabaseErrors, FileSizeLimitLeavesTheMapAsItWas) {
   EXPECT_FALSE(fs::exists(path.string() + ".tmp"));
 }
 
-// A real full file system: a 256 KiB tmpfs (needs root and mount rights;
+// A real full file system: a 1 MiB tmpfs (needs root and mount rights;
 // skipped elsewhere).
 TEST(MapDatabaseErrors, FullDiskLeavesTheMapAsItWas) {
   TempDir dir;
   const fs::path mnt = dir / "tiny";
   fs::create_directories(mnt);
-  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=256k") != 0)
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1m") != 0)
     GTEST_SKIP() << "cannot mount a tmpfs here (" << std::strerror(errno) << "); the file-size limit test covers this";
   struct Unmount {
     fs::path p;
@@ -427,7 +427,7 @@ TEST(MapDatabaseErrors, FullDiskLeavesTheMapAsItWas) {
   const Map s0 = randomMap(2);
   saveMapDatabase(s0, path);
   Map big = s0;
-  for (int k = 0; k < 600; ++k) big.models[0].surfaces.push_back(big.models[0].surfaces[0]);
+  for (int k = 0; k < 2000; ++k) big.models[0].surfaces.push_back(big.models[0].surfaces[0]);  // ~2 MB
   {
     MapDatabase db = MapDatabase::open(path);
     EXPECT_INPUT_ERROR(db.commitEdit("grow", "x", {change(s0, big, 0)}), path.string(),

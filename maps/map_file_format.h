@@ -1,6 +1,7 @@
 // The byte-level pieces of the map file (layout: maps/map_file.h): the
 // CRC-32, little-endian field writers and a bounds-checked reader. Internal
-// to map_file.cpp, its tests and its fuzz target.
+// to the maps library (map_file.cpp, map_codec.cpp, map_database.cpp), its
+// tests and its fuzz target.
 #pragma once
 
 #include <array>
@@ -20,33 +21,52 @@ inline constexpr size_t kHeaderBytes = 8 + 4 + 8 + 4;  // magic, version, payloa
 
 // Smallest encodings of one element, so that a count read from the file can
 // be checked against the bytes left before anything is allocated for it.
+// Format version 2 (the one written); the v1 sizes are for reading old files.
 inline constexpr uint64_t kParamMinBytes = 4 + 8;  // empty name, value
 inline constexpr uint64_t kPoseBytes = 12 * sizeof(double);
 inline constexpr uint64_t kSourceMinBytes = 4 + kPoseBytes;  // empty name, pose
-inline constexpr uint64_t kModelMinBytes = 4 + 4 + kPoseBytes + 4 + 4 + 3 * 8 + 4 + 4;
-inline constexpr uint64_t kSurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4;  // 31 f64, pixels, empty histogram, no samples
-inline constexpr uint64_t kSampleBytes = 3 * 4;                        // f32 x3
-inline constexpr uint64_t kCellBytes = 4 + 4;                     // u32 cell + f32 weight
-inline constexpr uint64_t kLineBytes = 28 * 8 + 4 + 4;
+inline constexpr uint64_t kTagMinBytes = 4;                  // empty string
+// id, name, pose, sources, notes, tags, edited_utc, gravity, surfaces, lines, thumbnail
+inline constexpr uint64_t kModelMinBytes = 4 + 4 + kPoseBytes + 4 + 4 + 4 + 4 + 3 * 8 + 4 + 4 + 4;
+// 31 f64, pixels, empty histogram, no samples, no outline, no triangles, mean_rgb, ignored, label
+inline constexpr uint64_t kSurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4 + 4 + 4 + 3 * 4 + 1 + 4;
+inline constexpr uint64_t kSampleBytes = 3 * 4;  // f32 x3 (also an outline vertex)
+inline constexpr uint64_t kIndexBytes = 4;       // u32 outline triangle corner
+inline constexpr uint64_t kCellBytes = 4 + 4;    // u32 cell + f32 weight
+inline constexpr uint64_t kLineMinBytes = 28 * 8 + 4 + 4 + 1 + 4;  // ..., ignored, empty label
+inline constexpr uint64_t kV1ModelMinBytes = 4 + 4 + kPoseBytes + 4 + 4 + 3 * 8 + 4 + 4;
+inline constexpr uint64_t kV1SurfaceMinBytes = 31 * 8 + 4 + 4 + 4 + 4;
+inline constexpr uint64_t kV1LineBytes = 28 * 8 + 4 + 4;
 
 namespace detail {
-constexpr std::array<uint32_t, 256> crcTable() {
-  std::array<uint32_t, 256> t{};
+// Slicing-by-8 tables: kCrcTables[0] is the classic byte table, [k] the CRC
+// of a byte followed by k zero bytes; 8 bytes per step instead of 1 (a map
+// database checks ~100 MB of blobs when it loads 1000 local models).
+constexpr std::array<std::array<uint32_t, 256>, 8> crcTables() {
+  std::array<std::array<uint32_t, 256>, 8> t{};
   for (uint32_t i = 0; i < 256; ++i) {
     uint32_t c = i;
     for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
+    t[0][i] = c;
   }
+  for (uint32_t i = 0; i < 256; ++i)
+    for (int k = 1; k < 8; ++k) t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFFu];
   return t;
 }
-inline constexpr std::array<uint32_t, 256> kCrcTable = crcTable();
+inline constexpr std::array<std::array<uint32_t, 256>, 8> kCrcTables = crcTables();
 }  // namespace detail
 
 // zlib's crc32(): crc32(crc32(0, a), b) == crc32(0, a + b).
 inline uint32_t crc32(const void* data, size_t size, uint32_t crc = 0) {
   const auto* p = static_cast<const unsigned char*>(data);
+  const auto& t = detail::kCrcTables;
   crc = ~crc;
-  for (size_t i = 0; i < size; ++i) crc = detail::kCrcTable[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
+  for (; size >= 8; size -= 8, p += 8) {
+    const uint32_t lo = crc ^ (uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24);
+    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^ t[3][p[4]] ^
+          t[2][p[5]] ^ t[1][p[6]] ^ t[0][p[7]];
+  }
+  for (; size > 0; --size, ++p) crc = t[0][(crc ^ *p) & 0xFFu] ^ (crc >> 8);
   return ~crc;
 }
 
@@ -148,6 +168,7 @@ class ByteReader {
   size_t position() const { return pos_; }
   // What is being read, for messages ("the map header", "local model 3").
   void setContext(std::string c) { context_ = std::move(c); }
+  const std::string& context() const { return context_; }
   [[noreturn]] void fail(const std::string& problem) const { throw InputError(name_, problem); }
 
  private:
@@ -168,5 +189,11 @@ class ByteReader {
 // The whole file (header and payload) for `map`, without checkMap(): for
 // tests and fuzz seeds that need a file holding invalid values.
 std::string encodeMapUnchecked(const recognition::Map& map);
+
+// One local model's record as in the payload of format `version` (1 or 2;
+// the writer only writes 2), and its reader, which checks the structure
+// (counts, lengths, flags 0/1) but not the values (checkLocalModel()).
+void encodeModel(const recognition::LocalModel& lm, ByteWriter& w);
+recognition::LocalModel decodeModel(ByteReader& r, uint32_t version, const std::string& context);
 
 }  // namespace facet::maps::format

@@ -21,6 +21,15 @@ foreach(src IN LISTS FACET_CPU_TEST_SOURCES)
   gtest_discover_tests(${name} PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# The map database tests damage and inspect files with SQL behind the
+# library's back (facet_maps links SQLite privately).
+find_package(SQLite3 REQUIRED)
+foreach(name map_database_test map_database_crash_test)
+  if(TARGET ${name})
+    target_link_libraries(${name} PRIVATE SQLite::SQLite3)
+  endif()
+endforeach()
+
 # libFuzzer targets, one per text parser plus the image decoders. The core
 # sources are compiled a second time with coverage instrumentation and the
 # sanitizers (facet_core itself stays uninstrumented). Run them with
@@ -56,7 +65,7 @@ if(FACET_FUZZ)
     elseif(t STREQUAL "map_file")
       # facet_maps is not instrumented: compile the reader and the descriptor
       # names it checks into the target.
-      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/maps/map_file.cpp
+      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/maps/map_file.cpp ${PROJECT_SOURCE_DIR}/maps/map_codec.cpp
                                        ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
     endif()
     target_link_libraries(fuzz_${t} PRIVATE facet_core_fuzz)

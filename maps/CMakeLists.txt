@@ -8,3 +8,4 @@ target_link_libraries(facet_maps PUBLIC facet_core facet_features facet_eval
 target_compile_options(facet_maps PRIVATE ${FACET_WARNINGS})
 set_source_files_properties(map_database_rows.cpp PROPERTIES
                             COMPILE_DEFINITIONS FACET_VERSION_STRING="${PROJECT_VERSION}")
+target_sources(facet_maps PRIVATE map_edit.cpp)

@@ -1,5 +1,9 @@
 #include "app/commands/cli_common.h"
 
+#include <cmath>
+#include <cstdio>
+#include "core/recognition/local_model.h"
+
 #include <unistd.h>
 
 #include <cstdio>
@@ -141,6 +145,33 @@ Eigen::Vector3d parseDirection(const std::vector<double>& v, const std::string& 
   const Eigen::Vector3d g = v.size() == 3 ? Eigen::Vector3d(v[0], v[1], v[2]) : Eigen::Vector3d::Zero();
   if (!g.allFinite() || g.norm() < 1e-9) throw std::invalid_argument(flag + ": expected a direction X Y Z");
   return g.normalized();
+}
+
+void checkSameCamera(const PinholeIntrinsics& a, const Recording& rec, const std::string& map_path) {
+  const PinholeIntrinsics& b = rec.calibration().depth;
+  const bool same = a.width == b.width && a.height == b.height && std::abs(a.fx - b.fx) <= 0.01 * a.fx &&
+                    std::abs(a.fy - b.fy) <= 0.01 * a.fy && std::abs(a.cx - b.cx) <= 0.01 * a.width &&
+                    std::abs(a.cy - b.cy) <= 0.01 * a.height;
+  if (same) return;
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "was built with a %dx%d depth camera (fx %.1f, fy %.1f), but %s has %dx%d (fx %.1f, fy %.1f); "
+                "segments and their noise model depend on the camera: build a map with this camera, or pass "
+                "--any-camera",
+                a.width, a.height, a.fx, a.fy, rec.root().string().c_str(), b.width, b.height, b.fx, b.fy);
+  throw InputError(map_path, text);
+}
+
+ParamSet paramsOfMap(const recognition::Map& map, const std::string& map_path) {
+  ParamSet params;
+  for (const auto& [name, value] : map.params) {
+    try {
+      params.set(name, value);
+    } catch (const std::exception& e) {
+      throw InputError(map_path, std::string("stored parameter: ") + e.what());
+    }
+  }
+  return params;
 }
 
 }  // namespace facet::cli

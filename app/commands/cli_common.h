@@ -12,6 +12,10 @@
 #include "core/params.h"
 #include "core/recording.h"
 
+namespace facet::recognition {
+struct Map;
+}
+
 namespace facet::cli {
 
 // --format, --calibration, --depth-units-per-m on `cmd`, filling `opts`.
@@ -53,6 +57,13 @@ void parseRange(const std::string& text, size_t size, size_t* a, size_t* b);
 // when `v` is empty. Throws std::invalid_argument naming `flag` otherwise.
 Eigen::Vector3d parseDirection(const std::vector<double>& v, const std::string& flag);
 
+// Throws InputError(map_path) unless `rec`'s depth camera is the map's
+// (size equal, focal lengths and principal point within 1 %).
+void checkSameCamera(const PinholeIntrinsics& map_camera, const Recording& rec, const std::string& map_path);
+// The registry values stored in a map (its build parameters); InputError
+// naming the map for a stored value this Facet does not accept.
+ParamSet paramsOfMap(const recognition::Map& map, const std::string& map_path);
+
 // Subcommand registration (one file each).
 void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
@@ -62,6 +73,7 @@ void addSynthCommand(CLI::App& app);
 void addFeaturesCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
 void addMapCommand(CLI::App& app);
+void addMapEditCommands(CLI::App& map);  // show, edit, undo, redo, history, check, export, import (map_edit_command.cpp)
 void addLocalizeCommand(CLI::App& app);
 
 }  // namespace facet::cli

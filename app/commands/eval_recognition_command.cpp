@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/eval/recognition_eval.h"
 #include "core/synth/dataset.h"
+#include "maps/map_database.h"
 #include "maps/recognition_report.h"
 
 namespace fs = std::filesystem;
@@ -31,6 +32,7 @@ struct EvalRecognitionArgs {
   std::string descriptor = "HSV16S";
   int threads = 2;
   bool gravity = false;
+  std::string map;
   ParamSet params;
 };
 
@@ -57,7 +59,19 @@ void runEvalRecognition(const EvalRecognitionArgs& a) {
   if (seven != "none" && fs::exists(seven)) {
     std::string calib = a.calibration;
     if (calib.empty()) calib = (fs::path(FACET_SOURCE_DIR) / "assets/calibration/7scenes-kinect.json").string();
+    recognition::Map given;
+    if (!a.map.empty()) {
+      given = maps::loadAnyMap(a.map);
+      if (given.models.empty()) throw InputError(a.map, "the map has no local models (nothing to recognise)");
+      o.map_7scenes = &given;
+      // The queries are processed as the map's images were.
+      ParamSet p = paramsOfMap(given, a.map);
+      for (const auto& [name, value] : a.params.overrides()) p.set(name, value);
+      o.processing = recognition::frameProcessorOptionsFromParams(p, given.descriptor.empty() ? "none" : given.descriptor);
+    }
     sets.push_back(eval::evaluateSevenScenes(seven, calib, o, progressFor("7-Scenes")));
+    o.map_7scenes = nullptr;
+    o.processing = recognition::frameProcessorOptionsFromParams(a.params, a.descriptor);
   } else if (seven != "none") {
     std::fprintf(stderr, "facet: skipping 7-Scenes: %s not found (pass --seven-scenes DIR, or none)\n", seven.c_str());
   }
@@ -101,6 +115,9 @@ void addEvalRecognitionCommand(CLI::App& eval) {
   cmd->add_option("--synthetic", a->synthetic,
                   "A `facet synth bench` folder, or none (default: generate the small one in OUT/synthetic)");
   cmd->add_option("--out,-o", a->out, "Output folder")->default_val(a->out);
+  cmd->add_option("--map", a->map,
+                  "7-Scenes: recognise against this map (e.g. one that went through JSON or edits) instead of "
+                  "building the protocol's keyframe map");
   cmd->add_option("--descriptor", a->descriptor, "Surface descriptor for pruning (a name, or none)")
       ->default_val(a->descriptor);
   cmd->add_option("--threads", a->threads, "Worker threads")->check(CLI::Range(1, 64))->default_val(a->threads);

@@ -11,7 +11,7 @@
 #include "core/error.h"
 #include "core/recognition/model_builder.h"
 #include "core/recognition/recognizer.h"
-#include "maps/map_file.h"
+#include "maps/map_database.h"
 
 namespace fs = std::filesystem;
 
@@ -48,35 +48,12 @@ nlohmann::json matchesJson(const std::vector<recognition::FeatureMatch>& v) {
   return a;
 }
 
-void checkCamera(const recognition::Map& map, const std::string& map_path, const Recording& rec) {
-  const PinholeIntrinsics& a = map.camera;
-  const PinholeIntrinsics& b = rec.calibration().depth;
-  const bool same = a.width == b.width && a.height == b.height && std::abs(a.fx - b.fx) <= 0.01 * a.fx &&
-                    std::abs(a.fy - b.fy) <= 0.01 * a.fy && std::abs(a.cx - b.cx) <= 0.01 * a.width &&
-                    std::abs(a.cy - b.cy) <= 0.01 * a.height;
-  if (same) return;
-  char text[400];
-  std::snprintf(text, sizeof text,
-                "was built with a %dx%d depth camera (fx %.1f, fy %.1f), but %s has %dx%d (fx %.1f, fy %.1f); "
-                "segments and their noise model depend on the camera: build a map with this camera, or pass "
-                "--any-camera",
-                a.width, a.height, a.fx, a.fy, rec.root().string().c_str(), b.width, b.height, b.fx, b.fy);
-  throw InputError(map_path, text);
-}
-
 void runLocalize(const LocalizeArgs& a) {
-  const recognition::Map map = maps::loadMap(a.map);
+  const recognition::Map map = maps::loadAnyMap(a.map);
   if (map.models.empty()) throw InputError(a.map, "the map has no local models (nothing to recognise)");
   // The map's build parameters (planes, lines, descriptors) process the
   // queries too, unless a flag says otherwise.
-  ParamSet params;
-  for (const auto& [name, value] : map.params) {
-    try {
-      params.set(name, value);
-    } catch (const std::exception& e) {
-      throw InputError(a.map, std::string("stored parameter: ") + e.what());
-    }
-  }
+  ParamSet params = paramsOfMap(map, a.map);
   for (const auto& [name, value] : a.params.overrides()) params.set(name, value);
   recognition::RecognizerOptions ro = recognition::recognizerOptionsFromParams(params);
   recognition::Recognizer recognizer(map, ro);
@@ -85,7 +62,7 @@ void runLocalize(const LocalizeArgs& a) {
   size_t known = 0, total = 0;
   for (const std::string& q : a.queries) {
     auto rec = openFromFlags(q, a.rec, a.calibration, params);
-    if (!a.any_camera) checkCamera(map, a.map, *rec);
+    if (!a.any_camera) checkSameCamera(map.camera, *rec, a.map);
     size_t first = 0, last = rec->size();
     if (!a.frames.empty()) parseRange(a.frames, rec->size(), &first, &last);
     recognition::FrameProcessor proc(rec->calibration(),

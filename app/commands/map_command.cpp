@@ -9,7 +9,7 @@
 #include "app/commands/cli_common.h"
 #include "core/error.h"
 #include "core/recognition/map_builder.h"
-#include "maps/map_file.h"
+#include "maps/map_database.h"
 
 namespace fs = std::filesystem;
 
@@ -64,8 +64,15 @@ void runMapBuild(const MapBuildArgs& a) {
   const auto processing = recognition::frameProcessorOptionsFromParams(a.params, a.descriptor);
   ProgressBar bar("map");
   recognition::Map map = recognition::buildMap(*rec, processing, mo, [&](size_t d, size_t t) { bar.update(d, t); });
-  for (const auto& [name, value] : a.params.overrides()) map.params.push_back({name, value});
-  maps::saveMap(map, a.out);
+  // The values that shaped the local models, defaults included: the map
+  // stays reproducible when a later Facet changes a default.
+  for (const auto& spec : paramSpecs()) {
+    const std::string g = spec.group();
+    if (g == "planes" || g == "lines" || g == "descriptors" || spec.name == "recognition.model_surfaces" ||
+        spec.name == "recognition.model_lines")
+      map.params.push_back({spec.name, a.params.get(spec.name)});
+  }
+  maps::saveMapDatabase(map, a.out);
   size_t surfaces = 0, lines = 0, images = 0;
   for (const auto& m : map.models) surfaces += m.surfaces.size(), lines += m.lines.size(), images += m.source_frames.size();
   std::printf("map: %zu local models from %zu images of %s (%zu surfaces, %zu lines, descriptor %s) -> %s\n",
@@ -74,30 +81,33 @@ void runMapBuild(const MapBuildArgs& a) {
 }
 
 void runMapInfo(const std::string& path) {
-  const recognition::Map map = maps::loadMap(path);
+  const recognition::Map map = maps::loadAnyMap(path);
   std::printf("%s: %zu local models, camera %dx%d fx %.2f fy %.2f, descriptor %s, built from %s%s\n", path.c_str(),
               map.models.size(), map.camera.width, map.camera.height, map.camera.fx, map.camera.fy,
               map.descriptor.empty() ? "none" : map.descriptor.c_str(), map.source.c_str(),
               map.poses_known ? "" : " (no poses)");
-  for (const auto& [name, value] : map.params) std::printf("  param %s = %g\n", name.c_str(), value);
   std::printf("  %-4s %-22s %8s %8s %6s  %s\n", "id", "name", "surfaces", "lines", "images", "position (m)");
   for (const auto& m : map.models) {
     const Eigen::Vector3d t = m.T_map_model.translation();
-    std::printf("  %-4d %-22s %8zu %8zu %6zu  %7.3f %7.3f %7.3f%s%s\n", m.id, m.name.c_str(), m.surfaces.size(),
-                m.lines.size(), m.source_frames.size(), t.x(), t.y(), t.z(), m.notes.empty() ? "" : "  # ",
-                m.notes.c_str());
+    std::string tags;
+    for (const auto& tag : m.tags) tags += (tags.empty() ? "  [" : ", ") + tag;
+    if (!tags.empty()) tags += "]";
+    const std::string note = m.notes.substr(0, m.notes.find('\n'));
+    std::printf("  %-4d %-22s %8zu %8zu %6zu  %7.3f %7.3f %7.3f%s%s%s\n", m.id, m.name.c_str(), m.surfaces.size(),
+                m.lines.size(), m.source_frames.size(), t.x(), t.y(), t.z(), tags.c_str(),
+                note.empty() ? "" : "  # ", note.c_str());
   }
 }
 
 }  // namespace
 
 void addMapCommand(CLI::App& app) {
-  auto* map = app.add_subcommand("map", "Build and inspect maps of local models");
+  auto* map = app.add_subcommand("map", "Build, inspect, edit, check, export and import maps of local models");
   map->require_subcommand(1);
   auto a = std::make_shared<MapBuildArgs>();
   auto* b = map->add_subcommand("build", "Build a map of local models from an RGB-D recording");
   b->add_option("recording", a->path, "Recording folder (TUM, 7-Scenes, ICL-NUIM) or a depth image")->required();
-  b->add_option("--out,-o", a->out, "Map file to write (replaced atomically)")->required();
+  b->add_option("--out,-o", a->out, "Map database to write (*.facetmap; replaced atomically)")->required();
   addRecordingFlags(*b, a->rec, a->calibration, a->params);
   b->add_option("--select", a->selection,
                 "Which frames become local models: auto (keyframes when every frame has a pose, else every N), "
@@ -128,6 +138,8 @@ void addMapCommand(CLI::App& app) {
   auto* info = map->add_subcommand("info", "List a map's local models");
   info->add_option("map", *path, "Map file")->required();
   info->callback([path] { setExitCode(runGuarded([&] { runMapInfo(*path); })); });
+
+  addMapEditCommands(*map);
 }
 
 }  // namespace facet::cli

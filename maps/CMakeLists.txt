@@ -2,3 +2,7 @@
 add_library(facet_maps ply_export.cpp features_json.cpp svg_plot.cpp eval_report.cpp recognition_report.cpp map_file.cpp)
 target_link_libraries(facet_maps PUBLIC facet_core facet_features facet_eval PRIVATE nlohmann_json::nlohmann_json)
 target_compile_options(facet_maps PRIVATE ${FACET_WARNINGS})
+# glTF 2.0 export (Debian's tinygltf: a shared library, so no TINYGLTF_IMPLEMENTATION here).
+find_package(TinyGLTF REQUIRED)
+target_sources(facet_maps PRIVATE gltf_export.cpp gltf_builder.cpp)
+target_link_libraries(facet_maps PRIVATE TinyGLTF::TinyGLTF)

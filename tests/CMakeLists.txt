@@ -21,6 +21,14 @@ foreach(src IN LISTS FACET_CPU_TEST_SOURCES)
   gtest_discover_tests(${name} PROPERTIES LABELS cpu DISCOVERY_TIMEOUT 60)
 endforeach()
 
+# gltf_export_test loads the exports back with tinygltf and runs the Khronos
+# validator from the npm folder scripts/setup.sh fills (skips without it).
+if(TARGET gltf_export_test)
+  find_package(TinyGLTF REQUIRED)
+  target_link_libraries(gltf_export_test PRIVATE TinyGLTF::TinyGLTF)
+  target_compile_definitions(gltf_export_test PRIVATE FACET_NPM_DIR="${CMAKE_BINARY_DIR}/npm")
+endif()
+
 # libFuzzer targets, one per text parser plus the image decoders. The core
 # sources are compiled a second time with coverage instrumentation and the
 # sanitizers (facet_core itself stays uninstrumented). Run them with

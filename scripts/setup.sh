@@ -6,6 +6,9 @@
 #   scripts/setup.sh            install what is missing, configure, build
 #   scripts/setup.sh --deps     install what is missing, nothing else
 #
+# Also installs the pinned Khronos glTF validator (npm) into BUILD_DIR/npm
+# when npm is present.
+#
 # Environment: BUILD_DIR (default build), JOBS (default: all cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,6 +41,24 @@ fi
 
 BUILD_DIR=${BUILD_DIR:-build}
 JOBS=${JOBS:-$(nproc)}
+
+# The Khronos glTF validator (npm package, pinned) for gltf_export_test, into
+# BUILD_DIR/npm. Optional: without npm, or offline, the test skips its
+# validator part, so a failure here only prints a line.
+GLTF_VALIDATOR_VERSION=2.0.0-dev.3.10
+if command -v npm >/dev/null; then
+  if ! grep -qs "\"version\": \"$GLTF_VALIDATOR_VERSION\"" "$BUILD_DIR/npm/node_modules/gltf-validator/package.json"; then
+    mkdir -p "$BUILD_DIR/npm"
+    if timeout 300 npm install --no-audit --no-fund --silent --prefix "$BUILD_DIR/npm" \
+        "gltf-validator@$GLTF_VALIDATOR_VERSION" >"$BUILD_DIR/npm/install.log" 2>&1; then
+      echo "setup: gltf-validator $GLTF_VALIDATOR_VERSION installed in $BUILD_DIR/npm"
+    else
+      echo "setup: could not install gltf-validator (offline?), see $BUILD_DIR/npm/install.log; the glTF validator test will skip"
+    fi
+  fi
+else
+  echo "setup: npm not found; the glTF validator test will skip"
+fi
 if [[ ! -f "$BUILD_DIR/CMakeCache.txt" ]]; then
   cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
 fi

@@ -1,5 +1,6 @@
 #include "maps/gltf_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -92,6 +93,13 @@ int GltfBuilder::colours(const std::vector<Rgb8>& rgb) {
 }
 
 int GltfBuilder::indices(const std::vector<uint32_t>& idx) {
+  // 16-bit when they fit (nearly every segment): half the bytes. 65535 is
+  // the primitive-restart value, which glTF forbids as an index.
+  if (std::all_of(idx.begin(), idx.end(), [](uint32_t i) { return i < 65535; })) {
+    const std::vector<uint16_t> small(idx.begin(), idx.end());
+    return accessor(view(small.data(), small.size() * 2, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, 0),
+                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, idx.size());
+  }
   return accessor(view(idx.data(), idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, 0),
                   TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size());
 }

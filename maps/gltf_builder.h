@@ -39,7 +39,8 @@ class GltfBuilder {
 
   // Accessors over new buffer views. positions() records min/max (required
   // for POSITION); colours() stores normalised RGB bytes with a 4-byte stride
-  // (vertex elements must start 4-byte aligned).
+  // (vertex elements must start 4-byte aligned); indices() are 16-bit when
+  // they fit, else 32-bit.
   int positions(const Points3f& p);
   int normals(const Points3f& n);
   int colours(const std::vector<Rgb8>& rgb);

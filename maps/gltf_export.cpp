@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "core/error.h"
@@ -501,6 +502,7 @@ void exportLocalizationGltf(const Map& map, const LocalModel& query, const recog
   const Eigen::Isometry3d T_map_query = model.T_map_model * h.T_model_query;
   const int q = addFeatures(b, query, "query", T_map_query, map.camera, options, true, query_cloud, out, root);
   Value::Object& qx = objectOf(&b.node(q).extras);
+  qx.erase("id");  // a query has no map id; 0 would read as local model 0
   qx["role"] = jStr("query");
   qx["model_id"] = jInt(model.id);
   qx["model_name"] = jStr(model.name);

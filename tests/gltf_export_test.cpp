@@ -97,7 +97,7 @@ TEST(GltfExport, MapRoundTripsThroughTinygltf) {
   const tinygltf::Primitive& p0 = g.meshes[size_t(s0.mesh)].primitives.at(0);
   EXPECT_EQ(p0.mode, TINYGLTF_MODE_TRIANGLES);
   EXPECT_EQ(g.accessors[size_t(p0.indices)].count, 9u);
-  EXPECT_EQ(g.accessors[size_t(p0.indices)].componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  EXPECT_EQ(g.accessors[size_t(p0.indices)].componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
   const auto pos0 = readVec3(g, p0.attributes.at("POSITION"));
   ASSERT_EQ(pos0.size(), 5u);
   for (size_t i = 0; i < 5; ++i) EXPECT_TRUE(pos0[i].isApprox(map.models[0].surfaces[0].outline_m[i], 1e-6f));
@@ -222,6 +222,29 @@ TEST(GltfExport, BinaryByExtensionOrOptionAndOptions) {
   EXPECT_NEAR(f[2], std::pow((0.2 + 0.055) / 1.055, 2.4), 1e-6);
 }
 
+// A segment with more vertices than 16-bit indices can name.
+TEST(GltfExport, LargeOutlineTakes32BitIndices) {
+  Map map;
+  map.models.emplace_back();
+  ModelSurface s = surface({0, 0, -1}, {0, 0, 2}, false);
+  const int n = 70000;
+  s.outline_m.push_back(Eigen::Vector3f(0, 0, 2));
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n;
+    s.outline_m.push_back(Eigen::Vector3f(float(std::cos(a)), float(std::sin(a)), 2));
+    s.outline_triangles.insert(s.outline_triangles.end(), {0, uint32_t(k + 1), uint32_t((k + 1) % n + 1)});
+  }
+  map.models[0].surfaces.push_back(s);
+  test::TempDir tmp;
+  exportMapGltf(map, tmp / "big.glb");
+  const tinygltf::Model g = load(tmp / "big.glb");
+  const int group = child(g, g.nodes[0].children[0], "surfaces");
+  const auto& p = g.meshes[size_t(g.nodes[size_t(g.nodes[size_t(group)].children[0])].mesh)].primitives[0];
+  EXPECT_EQ(g.accessors[size_t(p.indices)].componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  EXPECT_EQ(g.accessors[size_t(p.indices)].count, size_t(3 * n));
+  EXPECT_EQ(g.accessors[size_t(p.attributes.at("POSITION"))].count, size_t(n + 1));
+}
+
 TEST(GltfExport, GravityPointsDownTheYAxis) {
   Map map = syntheticMap();
   const Eigen::Vector3d g_map = Eigen::Vector3d(0.1, -0.2, -1).normalized();
@@ -340,6 +363,8 @@ TEST(GltfExport, LocalisationResult) {
   EXPECT_DOUBLE_EQ(loc.Get("posterior").GetNumberAsDouble(), 0.9);
   EXPECT_EQ(loc.Get("hypotheses").GetNumberAsInt(), 2);
   EXPECT_EQ(q.extras.Get("model_id").GetNumberAsInt(), 11);
+  EXPECT_FALSE(q.extras.Has("id"));
+  EXPECT_EQ(q.extras.Get("role").Get<std::string>(), "query");
   EXPECT_DOUBLE_EQ(q.extras.Get("T_model_query").Get(3).GetNumberAsDouble(), s.T_model_query.translation().x());
 
   // Query surfaces translucent orange over the extent quads (no outlines).

@@ -9,3 +9,7 @@ target_compile_options(facet_maps PRIVATE ${FACET_WARNINGS})
 set_source_files_properties(map_database_rows.cpp PROPERTIES
                             COMPILE_DEFINITIONS FACET_VERSION_STRING="${PROJECT_VERSION}")
 target_sources(facet_maps PRIVATE map_edit.cpp)
+# glTF 2.0 export (Debian's tinygltf: a shared library, so no TINYGLTF_IMPLEMENTATION here).
+find_package(TinyGLTF REQUIRED)
+target_sources(facet_maps PRIVATE gltf_export.cpp gltf_builder.cpp)
+target_link_libraries(facet_maps PRIVATE TinyGLTF::TinyGLTF)

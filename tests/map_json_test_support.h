@@ -1,0 +1,284 @@
+// Sample maps for tests/map_json_test.cpp, with every field of every struct
+// set to a value other than its default (so a reader that drops a field
+// fails), and a bit-exact comparison of two maps.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "core/recognition/local_model.h"
+#include "maps/map_json.h"
+
+namespace facet::test::map_json {
+
+using maps::readMapJson;
+using recognition::LocalModel;
+using recognition::Map;
+using recognition::ModelLine;
+using recognition::ModelSurface;
+
+inline Map fromJson(const std::string& text, const std::string& name = "test.json") {
+  std::istringstream in(text);
+  return readMapJson(in, name);
+}
+
+inline Eigen::Isometry3d randomPose(std::mt19937& rng) {
+  std::normal_distribution<double> g(0, 1);
+  const Eigen::Quaterniond q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q.toRotationMatrix();
+  T.translation() = Eigen::Vector3d(g(rng), g(rng), g(rng)) * 3;
+  return T;
+}
+
+inline Eigen::Matrix3d randomMatrix(std::mt19937& rng) {  // not symmetric: the JSON keeps all 9 entries
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = u(rng);
+  return m;
+}
+
+inline Eigen::Vector3f randomPoint(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(-2, 2);
+  return {u(rng), u(rng), 2.f + u(rng)};
+}
+
+// Descriptor HSV16S: 48 cells.
+inline descriptors::Histogram randomHistogram(std::mt19937& rng, int every = 3) {
+  descriptors::Histogram h;
+  std::uniform_real_distribution<float> w(0.01f, 1.f);
+  float sum = 0;
+  for (uint32_t c = 0; c < 48; ++c)
+    if (rng() % uint32_t(every) == 0) h.cells.push_back(c), h.weights.push_back(w(rng)), sum += h.weights.back();
+  for (float& v : h.weights) v /= sum;
+  h.samples = int(rng() % 5000) + 1;
+  return h;
+}
+
+inline ModelSurface randomSurface(std::mt19937& rng, int samples, int outline_vertices) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  ModelSurface s;
+  s.R_model_surface = randomPose(rng).linear();
+  s.n = s.R_model_surface.col(2);
+  s.centroid_m = Eigen::Vector3d(u(rng), u(rng), 2 + u(rng));
+  s.rho_m = -std::abs(s.n.dot(s.centroid_m)) - 0.1;
+  s.cov_s1_s2_rho = randomMatrix(rng) * 1e-4;
+  s.cov_s1_s2_rho(0, 1) = 4.9406564584124654e-324;                        // the smallest subnormal
+  s.extent_m = Eigen::Vector4d(-0.7 * std::abs(u(rng)), 0.9, -0.0, 0.1);  // -0.0 keeps its sign
+  s.pixel_count = int(rng() % 100000) + 1;
+  s.area_m2 = 1.5 * std::abs(u(rng)) + 1e-3;
+  s.informativeness = std::abs(u(rng)) * 1e-3 + 1e-300;
+  s.descriptor = randomHistogram(rng);
+  for (int k = 0; k < samples; ++k) s.samples_m.push_back(randomPoint(rng));
+  for (int k = 0; k < outline_vertices; ++k) s.outline_m.push_back(randomPoint(rng));
+  for (int k = 0; k + 2 < outline_vertices; ++k)  // a fan
+    s.outline_triangles.insert(s.outline_triangles.end(), {0u, uint32_t(k + 1), uint32_t(k + 2)});
+  s.mean_rgb = Eigen::Vector3f(0.1f, 0.55f, 1.f / 3);
+  s.ignored = rng() % 2 == 0;
+  s.label = "surface " + std::to_string(rng() % 100);
+  return s;
+}
+
+inline ModelLine randomLine(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-2, 2);
+  ModelLine l;
+  l.p0_m = Eigen::Vector3d(u(rng), u(rng), 3 + u(rng));
+  l.p1_m = Eigen::Vector3d(u(rng), u(rng), 3 + u(rng));
+  l.direction = (l.p1_m - l.p0_m).normalized();
+  l.length_m = (l.p1_m - l.p0_m).norm();
+  l.cov_p0_m2 = randomMatrix(rng) * 1e-6;
+  l.cov_p1_m2 = randomMatrix(rng) * 1e308;
+  l.type = int(rng() % 3);
+  l.support_px = int(rng() % 900) + 1;
+  l.ignored = rng() % 2 == 0;
+  l.label = "line ✓";
+  return l;
+}
+
+// `models` local models; model m has m + 1 sources, 2 + m surfaces (the last
+// without a histogram; surface 0 with a 4-vertex outline), 2 + m lines and a
+// thumbnail of 5 + m bytes (every base64 padding case within three models).
+inline Map fullMap(int models, uint32_t seed = 7) {
+  std::mt19937 rng(seed);
+  Map map;
+  map.camera = {320, 240, 262.5 + 1e-9, 263.0 / 3, 159.75, 119.25};
+  map.descriptor = "HSV16S";
+  map.source = "/data/7-scenes/chess/seq-01";
+  map.poses_known = false;  // not the default, so a reader that drops it fails
+  map.params = {{"planes.min_pixels", 300}, {"lines.min_length_m", 0.1}, {"descriptors.max_samples", -1e-300}};
+  for (int m = 0; m < models; ++m) {
+    LocalModel lm;
+    lm.id = m;  // checkMap() in this branch: the id is the index
+    lm.name = "frame-" + std::to_string(57 + 10 * m);
+    lm.T_map_model = randomPose(rng);
+    for (int s = 0; s <= m; ++s) {
+      lm.source_frames.push_back("frame-" + std::to_string(57 + 10 * m + s));
+      lm.T_model_source.push_back(s == 0 ? Eigen::Isometry3d::Identity() : randomPose(rng));
+    }
+    lm.notes = "notes of model " + std::to_string(m) + "\nsecond line";
+    lm.tags = {"kitchen", "tag " + std::to_string(m)};
+    lm.edited_utc = "2026-12-18T14:27:42Z";
+    lm.gravity = Eigen::Vector3d(0.1, 0.9, 0.3 + m).normalized();
+    for (int k = 0; k < 2 + m; ++k) lm.surfaces.push_back(randomSurface(rng, k % 4, k == 0 ? 4 : k % 3 + 3));
+    lm.surfaces.back().descriptor = {};  // a surface without a histogram
+    for (int k = 0; k < 2 + m; ++k) lm.lines.push_back(randomLine(rng));
+    for (int b = 0; b < 5 + m; ++b) lm.thumbnail_jpeg.push_back(uint8_t(rng()));
+    map.models.push_back(std::move(lm));
+  }
+  return map;
+}
+
+// One model, one surface, one line, one source: small enough to cut at every byte.
+inline Map smallMap() {
+  Map map = fullMap(1, 3);
+  map.models[0].surfaces.resize(1);
+  map.models[0].lines.resize(1);
+  map.models[0].surfaces[0].descriptor = {{2, 5, 40}, {0.25f, 0.5f, 0.25f}, 12};
+  return map;
+}
+
+// The size of a map built from a recording at the default limits, roughly:
+// 30 surfaces (16 free-space samples, a 60-vertex outline, ~16 of 48 cells),
+// 50 lines, an 8 KB thumbnail.
+inline Map realisticMap(int models) {
+  std::mt19937 rng(1);
+  Map map = fullMap(0);
+  for (int m = 0; m < models; ++m) {
+    LocalModel lm;
+    lm.id = m;
+    lm.name = "frame-" + std::to_string(m);
+    lm.T_map_model = randomPose(rng);
+    lm.source_frames = {lm.name};
+    lm.T_model_source = {Eigen::Isometry3d::Identity()};
+    for (int k = 0; k < 30; ++k) lm.surfaces.push_back(randomSurface(rng, 16, 60));
+    for (int k = 0; k < 50; ++k) lm.lines.push_back(randomLine(rng));
+    lm.thumbnail_jpeg.resize(8192);
+    for (uint8_t& b : lm.thumbnail_jpeg) b = uint8_t(rng());
+    map.models.push_back(std::move(lm));
+  }
+  return map;
+}
+
+// Without the fields the binary map file (maps/map_file.h, format version 1
+// in this branch) does not store: tags, edit time, flags, labels, outlines,
+// colours and thumbnails.
+inline Map binaryRepresentable(Map map) {
+  for (LocalModel& lm : map.models) {
+    lm.tags.clear();
+    lm.edited_utc.clear();
+    lm.thumbnail_jpeg.clear();
+    for (ModelSurface& s : lm.surfaces) {
+      s.outline_m.clear();
+      s.outline_triangles.clear();
+      s.mean_rgb.setZero();
+      s.ignored = false;
+      s.label.clear();
+    }
+    for (ModelLine& l : lm.lines) l.ignored = false, l.label.clear();
+  }
+  return map;
+}
+
+inline bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+inline bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+template <typename A>
+::testing::AssertionResult sameBitsAll(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<A>& b) {
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    if (!sameBits(a.derived().data()[i], b.derived().data()[i]))
+      return ::testing::AssertionFailure() << "coefficient " << i << ": " << a.derived().data()[i] << " vs "
+                                           << b.derived().data()[i];
+  return ::testing::AssertionSuccess();
+}
+
+inline void expectSamePoints(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(sameBitsAll(a[i], b[i])) << "point " << i;
+}
+
+inline void expectSameSurface(const ModelSurface& a, const ModelSurface& b) {
+  EXPECT_TRUE(sameBitsAll(a.n, b.n));
+  EXPECT_TRUE(sameBits(a.rho_m, b.rho_m));
+  EXPECT_TRUE(sameBitsAll(a.centroid_m, b.centroid_m));
+  EXPECT_TRUE(sameBitsAll(a.R_model_surface, b.R_model_surface));
+  EXPECT_TRUE(sameBitsAll(a.cov_s1_s2_rho, b.cov_s1_s2_rho));
+  EXPECT_TRUE(sameBitsAll(a.extent_m, b.extent_m));
+  EXPECT_EQ(a.pixel_count, b.pixel_count);
+  EXPECT_TRUE(sameBits(a.area_m2, b.area_m2));
+  EXPECT_TRUE(sameBits(a.informativeness, b.informativeness));
+  EXPECT_EQ(a.descriptor.cells, b.descriptor.cells);
+  ASSERT_EQ(a.descriptor.weights.size(), b.descriptor.weights.size());
+  for (size_t i = 0; i < a.descriptor.weights.size(); ++i)
+    EXPECT_TRUE(sameBits(a.descriptor.weights[i], b.descriptor.weights[i])) << "weight " << i;
+  EXPECT_EQ(a.descriptor.samples, b.descriptor.samples);
+  expectSamePoints(a.samples_m, b.samples_m);
+  expectSamePoints(a.outline_m, b.outline_m);
+  EXPECT_EQ(a.outline_triangles, b.outline_triangles);
+  EXPECT_TRUE(sameBitsAll(a.mean_rgb, b.mean_rgb));
+  EXPECT_EQ(a.ignored, b.ignored);
+  EXPECT_EQ(a.label, b.label);
+}
+
+inline void expectSameLine(const ModelLine& a, const ModelLine& b) {
+  EXPECT_TRUE(sameBitsAll(a.p0_m, b.p0_m));
+  EXPECT_TRUE(sameBitsAll(a.p1_m, b.p1_m));
+  EXPECT_TRUE(sameBitsAll(a.direction, b.direction));
+  EXPECT_TRUE(sameBits(a.length_m, b.length_m));
+  EXPECT_TRUE(sameBitsAll(a.cov_p0_m2, b.cov_p0_m2));
+  EXPECT_TRUE(sameBitsAll(a.cov_p1_m2, b.cov_p1_m2));
+  EXPECT_EQ(a.type, b.type);
+  EXPECT_EQ(a.support_px, b.support_px);
+  EXPECT_EQ(a.ignored, b.ignored);
+  EXPECT_EQ(a.label, b.label);
+}
+
+inline void expectSameMap(const Map& a, const Map& b) {
+  EXPECT_EQ(a.camera.width, b.camera.width);
+  EXPECT_EQ(a.camera.height, b.camera.height);
+  EXPECT_TRUE(sameBits(a.camera.fx, b.camera.fx));
+  EXPECT_TRUE(sameBits(a.camera.fy, b.camera.fy));
+  EXPECT_TRUE(sameBits(a.camera.cx, b.camera.cx));
+  EXPECT_TRUE(sameBits(a.camera.cy, b.camera.cy));
+  EXPECT_EQ(a.descriptor, b.descriptor);
+  EXPECT_EQ(a.source, b.source);
+  EXPECT_EQ(a.poses_known, b.poses_known);
+  ASSERT_EQ(a.params.size(), b.params.size());
+  for (size_t i = 0; i < a.params.size(); ++i) {
+    EXPECT_EQ(a.params[i].first, b.params[i].first);
+    EXPECT_TRUE(sameBits(a.params[i].second, b.params[i].second)) << a.params[i].first;
+  }
+  ASSERT_EQ(a.models.size(), b.models.size());
+  for (size_t m = 0; m < a.models.size(); ++m) {
+    SCOPED_TRACE("local model " + std::to_string(m));
+    const LocalModel &x = a.models[m], &y = b.models[m];
+    EXPECT_EQ(x.id, y.id);
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_TRUE(sameBitsAll(x.T_map_model.matrix(), y.T_map_model.matrix()));
+    EXPECT_EQ(x.source_frames, y.source_frames);
+    ASSERT_EQ(x.T_model_source.size(), y.T_model_source.size());
+    for (size_t s = 0; s < x.T_model_source.size(); ++s)
+      EXPECT_TRUE(sameBitsAll(x.T_model_source[s].matrix(), y.T_model_source[s].matrix())) << "source " << s;
+    EXPECT_EQ(x.notes, y.notes);
+    EXPECT_EQ(x.tags, y.tags);
+    EXPECT_EQ(x.edited_utc, y.edited_utc);
+    EXPECT_TRUE(sameBitsAll(x.gravity, y.gravity));
+    EXPECT_EQ(x.thumbnail_jpeg, y.thumbnail_jpeg);
+    ASSERT_EQ(x.surfaces.size(), y.surfaces.size());
+    for (size_t k = 0; k < x.surfaces.size(); ++k) {
+      SCOPED_TRACE("surface " + std::to_string(k));
+      expectSameSurface(x.surfaces[k], y.surfaces[k]);
+    }
+    ASSERT_EQ(x.lines.size(), y.lines.size());
+    for (size_t k = 0; k < x.lines.size(); ++k) {
+      SCOPED_TRACE("line " + std::to_string(k));
+      expectSameLine(x.lines[k], y.lines[k]);
+    }
+  }
+}
+
+}  // namespace facet::test::map_json

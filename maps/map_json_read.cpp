@@ -112,8 +112,9 @@ class Reader {
     }
     const Where at = root.field("models");
     const Json& models = array(need(doc, root, "models"), at);
-    map.models.resize(models.size());
-    for (size_t m = 0; m < models.size(); ++m) model(models[m], at.at(m), &map.models[m]);
+    // Grown one element at a time rather than sized up front: a short
+    // document of many empty objects must not allocate a large map first.
+    for (size_t m = 0; m < models.size(); ++m) model(models[m], at.at(m), &map.models.emplace_back());
     return map;
   }
 
@@ -273,14 +274,12 @@ class Reader {
     if (const Json* v = find(j, "surfaces")) {
       const Where w = at.field("surfaces");
       array(*v, w);
-      lm->surfaces.resize(v->size());
-      for (size_t k = 0; k < v->size(); ++k) surface((*v)[k], w.at(k), &lm->surfaces[k]);
+      for (size_t k = 0; k < v->size(); ++k) surface((*v)[k], w.at(k), &lm->surfaces.emplace_back());
     }
     if (const Json* v = find(j, "lines")) {
       const Where w = at.field("lines");
       array(*v, w);
-      lm->lines.resize(v->size());
-      for (size_t k = 0; k < v->size(); ++k) line((*v)[k], w.at(k), &lm->lines[k]);
+      for (size_t k = 0; k < v->size(); ++k) line((*v)[k], w.at(k), &lm->lines.emplace_back());
     }
     if (const Json* v = find(j, "thumbnail_jpeg")) {
       const Where w = at.field("thumbnail_jpeg");

@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -174,6 +176,22 @@ TEST(MapJson, OptionalFieldsTakeTheirDefaults) {
     m.models[0].surfaces.push_back(s);
     return m;
   }());
+}
+
+// The example in the schema document is a valid map, and what the document
+// says of it holds.
+TEST(MapJson, TheSchemaDocumentsExampleImports) {
+  std::ifstream doc(test::sourceDir() / "maps/map_json_schema.md");
+  ASSERT_TRUE(doc) << "maps/map_json_schema.md";
+  const std::string md((std::istreambuf_iterator<char>(doc)), std::istreambuf_iterator<char>());
+  const size_t begin = md.find("```json\n");
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = md.find("```", begin + 8);
+  const std::string example = md.substr(begin + 8, end - begin - 8);
+  const Map map = fromJson(example, "map_json_schema.md");
+  ASSERT_EQ(map.models.size(), 1u);
+  EXPECT_EQ(map.models[0].surfaces[0].label, "wall");
+  EXPECT_EQ(mapToJson(map), example) << "the example is written as the writer writes";
 }
 
 TEST(MapJson, UnicodeAndControlCharactersSurvive) {

@@ -46,7 +46,7 @@ if(FACET_FUZZ)
   target_compile_options(facet_core_fuzz PRIVATE -fsanitize=fuzzer-no-link ${FACET_FUZZ_FLAGS})
 
   set(FACET_FUZZ_TARGETS tum_list tum_trajectory pose_matrix intrinsics_matrix redwood_log
-                         open3d_json calibration_json image descriptor_name map_file)
+                         open3d_json calibration_json image descriptor_name map_file map_json)
   set(_fuzz_executables)
   foreach(t IN LISTS FACET_FUZZ_TARGETS)
     add_executable(fuzz_${t} fuzz/fuzz_${t}.cpp)
@@ -58,6 +58,15 @@ if(FACET_FUZZ)
       # names it checks into the target.
       target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/maps/map_file.cpp
                                        ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
+    elseif(t STREQUAL "map_json")
+      # As map_file: the JSON reader and writer, base64, checkMap() and the
+      # descriptor names, instrumented.
+      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/maps/map_json.cpp
+                                       ${PROJECT_SOURCE_DIR}/maps/map_json_read.cpp
+                                       ${PROJECT_SOURCE_DIR}/maps/base64.cpp
+                                       ${PROJECT_SOURCE_DIR}/maps/map_file.cpp
+                                       ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
+      target_link_libraries(fuzz_${t} PRIVATE nlohmann_json::nlohmann_json)
     endif()
     target_link_libraries(fuzz_${t} PRIVATE facet_core_fuzz)
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer ${FACET_FUZZ_FLAGS})

@@ -11,6 +11,7 @@ add_library(facet_commands STATIC
   commands/localize_command.cpp
   commands/map_command.cpp
   commands/map_edit_command.cpp
+  commands/map_export_command.cpp
   commands/params_command.cpp
   commands/synth_command.cpp
   $<$<BOOL:${FACET_BUILD_GUI}>:commands/render_command.cpp>

@@ -73,7 +73,8 @@ void addSynthCommand(CLI::App& app);
 void addFeaturesCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
 void addMapCommand(CLI::App& app);
-void addMapEditCommands(CLI::App& map);  // show, edit, undo, redo, history, check, export, import (map_edit_command.cpp)
+void addMapEditCommands(CLI::App& map);    // show, edit, undo, redo, history, check (map_edit_command.cpp)
+void addMapExportCommands(CLI::App& map);  // export (glTF, JSON), import (map_export_command.cpp)
 void addLocalizeCommand(CLI::App& app);
 
 }  // namespace facet::cli

@@ -11,6 +11,8 @@
 #include "core/error.h"
 #include "core/recognition/model_builder.h"
 #include "core/recognition/recognizer.h"
+#include "core/point_cloud.h"
+#include "maps/gltf_export.h"
 #include "maps/map_database.h"
 
 namespace fs = std::filesystem;
@@ -29,8 +31,30 @@ struct LocalizeArgs {
   bool json = false;
   bool any_camera = false;
   std::vector<double> gravity;
+  std::string gltf;
+  int gltf_rank = 1;
   ParamSet params;
 };
+
+// The query frame as a coloured cloud (every 4th pixel), in its own frame.
+ColouredPoints queryCloud(const Frame& f, const RgbdCalibration& calib) {
+  OrganizedCloud cloud;
+  BackProjector(calib).run(f.depth_raw, &cloud);
+  ColouredPoints p;
+  const cv::Mat& c = f.color_registered;
+  for (int v = 0; v < cloud.height; v += 4)
+    for (int u = 0; u < cloud.width; u += 4) {
+      const float* q = cloud.at(u, v);
+      if (!std::isfinite(q[2])) continue;
+      p.points_model_m.emplace_back(q[0], q[1], q[2]);
+      if (!c.empty()) {
+        const cv::Vec3b bgr = c.at<cv::Vec3b>(v, u);
+        p.rgb.push_back({bgr[2], bgr[1], bgr[0]});
+      }
+    }
+  if (p.rgb.size() != p.points_model_m.size()) p.rgb.clear();
+  return p;
+}
 
 nlohmann::json poseJson(const Eigen::Isometry3d& T) {
   nlohmann::json m = nlohmann::json::array();
@@ -73,6 +97,19 @@ void runLocalize(const LocalizeArgs& a) {
       recognition::LocalModel query = proc.process(f, &pt);
       query.gravity = gravity;
       const recognition::RecognitionResult r = recognizer.localize(query);
+      if (!a.gltf.empty()) {
+        fs::path out = a.gltf;
+        if (last - first > 1 || a.queries.size() > 1)
+          out = out.parent_path() / (out.stem().string() + "-" + f.info.name + out.extension().string());
+        if (size_t(a.gltf_rank) > r.ranked.size()) {
+          std::fprintf(stderr, "localize: %s has %zu hypotheses, no rank %d: no glTF written\n", f.info.name.c_str(),
+                       r.ranked.size(), a.gltf_rank);
+        } else {
+          const ColouredPoints cloud = queryCloud(f, rec->calibration());
+          exportLocalizationGltf(map, query, r, size_t(a.gltf_rank - 1), out, {}, &cloud);
+          if (!a.json) std::printf("%s: hypothesis %d as glTF -> %s\n", f.info.name.c_str(), a.gltf_rank, out.c_str());
+        }
+      }
       ++total;
       known += r.known;
       if (a.json) {
@@ -155,6 +192,12 @@ void addLocalizeCommand(CLI::App& app) {
                   "Gravity in the query camera's frame (X Y Z, e.g. from an IMU); restricts the orientation "
                   "against local models that know theirs")
       ->expected(3);
+  cmd->add_option("--gltf", a->gltf,
+                  "Write each result as a glTF 2.0 scene: the local model, the query's features placed by the "
+                  "hypothesis, the matches (several frames: one file each, named after the frame)");
+  cmd->add_option("--gltf-rank", a->gltf_rank, "--gltf: which hypothesis (1 = the best)")
+      ->check(CLI::Range(1, 1000))
+      ->default_val(a->gltf_rank);
   addParamFlags(*cmd, a->params, "recognition");
   addParamFlags(*cmd, a->params, "planes");
   addParamFlags(*cmd, a->params, "lines");

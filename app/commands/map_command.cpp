@@ -140,6 +140,7 @@ void addMapCommand(CLI::App& app) {
   info->callback([path] { setExitCode(runGuarded([&] { runMapInfo(*path); })); });
 
   addMapEditCommands(*map);
+  addMapExportCommands(*map);
 }
 
 }  // namespace facet::cli

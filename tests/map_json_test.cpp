@@ -198,7 +198,7 @@ TEST(MapJson, UnicodeAndControlCharactersSurvive) {
   Map map = fullMap(1);
   const std::string notes = std::string("Küche – Fenster links\n\"zweite\" Zeile\t✓ 🏠 \\ ") + '\0' + " nach NUL";
   map.models[0].notes = notes;
-  map.models[0].tags = {"Flur", "😀", ""};
+  map.models[0].tags = {"Flur", "😀", "two words"};
   map.models[0].surfaces[0].label = "Tür (geschlossen)\r\n";
   map.source = "/daten/Größe/ß";
   const std::string text = mapToJson(map);
@@ -312,7 +312,7 @@ TEST(MapJsonErrors, EachProblemSaysWhereAndWhat) {
       {"pose values", [](J& j) { j["models"][0]["T_map_model"]["R"][0][0] = 2.0; },
        "m.json: invalid map: local model 0: T_map_model is not rigid (its rotation is not a rotation)"},
       {"triangle index", [](J& j) { j["models"][0]["surfaces"][0]["outline_triangles"][0][2] = 99; },
-       "m.json: invalid map: local model 0 surface 0: outline triangle index 99 is outside its 4 vertices"},
+       "m.json: invalid map: local model 0 surface 0: outline triangle corner 2 is vertex 99 of 4"},
   };
   const J valid = J::parse(mapToJson(fullMap(3)));
   for (const Edit& e : edits) {

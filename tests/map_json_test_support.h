@@ -127,7 +127,9 @@ inline Map fullMap(int models, uint32_t seed = 7) {
     for (int k = 0; k < 2 + m; ++k) lm.surfaces.push_back(randomSurface(rng, k % 4, k == 0 ? 4 : k % 3 + 3));
     lm.surfaces.back().descriptor = {};  // a surface without a histogram
     for (int k = 0; k < 2 + m; ++k) lm.lines.push_back(randomLine(rng));
-    for (int b = 0; b < 5 + m; ++b) lm.thumbnail_jpeg.push_back(uint8_t(rng()));
+    // A JPEG's start of image (FF D8 FF; checkMap() wants it), then noise.
+    lm.thumbnail_jpeg = {0xFF, 0xD8, 0xFF};
+    for (int b = 3; b < 5 + m; ++b) lm.thumbnail_jpeg.push_back(uint8_t(rng()));
     map.models.push_back(std::move(lm));
   }
   return map;
@@ -159,6 +161,7 @@ inline Map realisticMap(int models) {
     for (int k = 0; k < 50; ++k) lm.lines.push_back(randomLine(rng));
     lm.thumbnail_jpeg.resize(8192);
     for (uint8_t& b : lm.thumbnail_jpeg) b = uint8_t(rng());
+    lm.thumbnail_jpeg[0] = 0xFF, lm.thumbnail_jpeg[1] = 0xD8, lm.thumbnail_jpeg[2] = 0xFF;
     map.models.push_back(std::move(lm));
   }
   return map;

@@ -38,24 +38,37 @@ struct States {
   }
 };
 
-// Forks `work` (which loops), kills it after `delay` and reaps it.
-void killAfter(std::chrono::microseconds delay, const std::function<void()>& work) {
+// Forks `work` (which loops), kills it `delay` after it called ready() and
+// reaps it. Timing from ready(), not from fork(): a slow start (a sanitizer
+// build, a busy machine) would otherwise eat the whole delay.
+void killAfter(std::chrono::microseconds delay, const std::function<void(const std::function<void()>& ready)>& work) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
+    ::close(fds[0]);
     try {
-      work();
+      work([&] {
+        (void)!::write(fds[1], "r", 1);
+        ::close(fds[1]);
+      });
     } catch (...) {
       ::_exit(3);
     }
     ::_exit(0);
   }
-  std::this_thread::sleep_for(delay);
+  ::close(fds[1]);
+  char c;
+  const bool started = ::read(fds[0], &c, 1) == 1;  // 0: the child ended without ready()
+  ::close(fds[0]);
+  if (started) std::this_thread::sleep_for(delay);
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
   // Exit code 3: the child hit an error, which no kill should cause.
   ASSERT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << "the child failed before it was killed";
+  ASSERT_TRUE(started) << "the child ended before it began to write";
 }
 
 bool runFor(std::chrono::steady_clock::time_point start, double seconds) {
@@ -72,8 +85,9 @@ TEST(MapDatabaseCrash, KilledDuringEditsLeavesACommittedState) {
   std::map<std::string, int> seen;
   for (int trial = 0; trial < 50; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
-    killAfter(std::chrono::microseconds(delay_us(rng)), [&] {
+    killAfter(std::chrono::microseconds(delay_us(rng)), [&](const std::function<void()>& ready) {
       MapDatabase db = MapDatabase::open(path);
+      ready();
       const auto start = std::chrono::steady_clock::now();
       while (runFor(start, 5)) {  // bounded, should the kill never come
         db.replaceAll(s.a, "save", "A");
@@ -105,7 +119,8 @@ TEST(MapDatabaseCrash, KilledDuringSaveLeavesTheOldOrTheNewMap) {
   std::map<std::string, int> seen;
   for (int trial = 0; trial < 30; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
-    killAfter(std::chrono::microseconds(delay_us(rng)), [&] {
+    killAfter(std::chrono::microseconds(delay_us(rng)), [&](const std::function<void()>& ready) {
+      ready();
       const auto start = std::chrono::steady_clock::now();
       while (runFor(start, 5)) {
         saveMapDatabase(s.b, path);

@@ -26,6 +26,47 @@ using recognition::Map;
 
 namespace {
 
+// The parts of a local model an annotation edit never changes and that make
+// up most of its record (schema: edit_change.shared_heavy).
+bool sameHeavyParts(const LocalModel& a, const LocalModel& b) {
+  if (a.thumbnail_jpeg != b.thumbnail_jpeg || a.surfaces.size() != b.surfaces.size()) return false;
+  for (size_t i = 0; i < a.surfaces.size(); ++i) {
+    const auto& x = a.surfaces[i];
+    const auto& y = b.surfaces[i];
+    if (x.outline_m != y.outline_m || x.outline_triangles != y.outline_triangles || x.samples_m != y.samples_m ||
+        x.descriptor.cells != y.descriptor.cells || x.descriptor.weights != y.descriptor.weights ||
+        x.descriptor.samples != y.descriptor.samples)
+      return false;
+  }
+  return true;
+}
+
+LocalModel withoutHeavyParts(LocalModel m) {
+  m.thumbnail_jpeg.clear();
+  for (auto& s : m.surfaces) {
+    s.outline_m.clear();
+    s.outline_triangles.clear();
+    s.samples_m.clear();
+    s.descriptor = {};
+  }
+  return m;
+}
+
+// False when `from` has another number of surfaces.
+bool restoreHeavyParts(LocalModel* m, const LocalModel& from) {
+  if (m->surfaces.size() != from.surfaces.size()) return false;
+  m->thumbnail_jpeg = from.thumbnail_jpeg;
+  for (size_t i = 0; i < m->surfaces.size(); ++i) {
+    auto& s = m->surfaces[i];
+    const auto& f = from.surfaces[i];
+    s.outline_m = f.outline_m;
+    s.outline_triangles = f.outline_triangles;
+    s.samples_m = f.samples_m;
+    s.descriptor = f.descriptor;
+  }
+  return true;
+}
+
 constexpr char kSqliteMagic[16] = {'S', 'Q', 'L', 'i', 't', 'e', ' ', 'f', 'o', 'r', 'm', 'a', 't', ' ', '3', '\0'};
 constexpr int kBusyTimeoutMs = 5000;
 
@@ -244,8 +285,8 @@ EditRecord MapDatabase::Impl::appendLog(const std::string& kind, const std::stri
   r.kind = kind;
   r.summary = summary;
   sql::Statement s = db.prepare(
-      "INSERT INTO edit_log(seq, time_utc, kind, summary, undone, undoable) "
-      "VALUES ((SELECT coalesce(max(seq), 0) + 1 FROM edit_log), ?1, ?2, ?3, 0, ?4) RETURNING seq");
+      "INSERT INTO edit_log(time_utc, kind, summary, undone, undoable) "
+      "VALUES (?1, ?2, ?3, 0, ?4) RETURNING seq");
   s.bindText(1, r.time_utc).bindText(2, kind).bindText(3, summary).bind(4, undoable ? 1 : 0);
   if (!s.step()) throw InputError(path, "the edit log entry was not written");
   r.seq = s.integer(0);
@@ -362,14 +403,16 @@ EditRecord MapDatabase::commitEdit(const std::string& kind, const std::string& s
     m.dropRedo();
     EditRecord record = m.appendLog(kind, summary, true);
     sql::Statement put = m.db.prepare(
-        "INSERT INTO edit_change(seq, position, model_id, model_position, before, before_crc, after, after_crc) "
-        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
+        "INSERT INTO edit_change(seq, position, model_id, model_position, before, before_crc, after, after_crc, "
+        "shared_heavy) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
     for (size_t i = 0; i < changes.size(); ++i) {
-      put.bind(1, record.seq).bind(2, int64_t(i)).bind(3, changes[i].id).bind(4, positions[i]);
+      const ModelChange& c = changes[i];
+      const bool shared = c.before && c.after && sameHeavyParts(*c.before, *c.after);
+      put.bind(1, record.seq).bind(2, int64_t(i)).bind(3, c.id).bind(4, positions[i]).bind(9, shared ? 1 : 0);
       int col = 5;
-      for (const std::optional<LocalModel>* state : {&changes[i].before, &changes[i].after}) {
+      for (const std::optional<LocalModel>* state : {&c.before, &c.after}) {
         if (*state) {
-          const std::string blob = encodeLocalModel(**state);
+          const std::string blob = encodeLocalModel(shared ? withoutHeavyParts(**state) : **state);
           put.bindBlob(col, blob).bind(col + 1, rows::crcOf(blob));
         }  // else NULL (reset() cleared the bindings)
         col += 2;
@@ -400,12 +443,20 @@ std::optional<EditRecord> MapDatabase::Impl::walk(bool undo, std::vector<ModelCh
   std::vector<Step> steps;
   {
     sql::Statement s = db.prepare(
-        "SELECT model_id, model_position, before, before_crc, after, after_crc FROM edit_change WHERE seq = ?1 "
-        "ORDER BY position");
+        "SELECT model_id, model_position, before, before_crc, after, after_crc, shared_heavy FROM edit_change "
+        "WHERE seq = ?1 ORDER BY position");
     s.bind(1, r.seq);
     while (s.step()) {
       Step st{{int(s.integer(0)), std::nullopt, std::nullopt}, s.integer(1)};
       const std::string who = "local model id " + std::to_string(st.change.id);
+      // The heavy parts the records lack are the stored model's (see the schema).
+      std::optional<LocalModel> heavy;
+      if (s.integer(6) != 0) {
+        heavy = rows::readModel(db, st.change.id, descriptor);
+        if (!heavy)
+          throw InputError(path, entry + " does not match the map: " + who + " is not there; it cannot be " +
+                                     (undo ? "undone" : "redone"));
+      }
       for (int c : {2, 4}) {
         if (s.isNull(c)) continue;
         const char* which = c == 2 ? "before" : "after";
@@ -413,6 +464,9 @@ std::optional<EditRecord> MapDatabase::Impl::walk(bool undo, std::vector<ModelCh
           throw InputError(path, entry + ": the " + std::string(which) + " state of " + who +
                                      " is damaged (checksum mismatch)");
         LocalModel lm = decodeLocalModel(s.blob(c), path.string(), entry + " " + which + " " + who);
+        if (heavy && !restoreHeavyParts(&lm, *heavy))
+          throw InputError(path, entry + " does not match " + who + " in the map (another number of surfaces); it "
+                                     "cannot be " + (undo ? "undone" : "redone"));
         checkLocalModel(lm, descriptor, path.string(), "invalid map: ", entry + " " + which + " " + who);
         (c == 2 ? st.change.before : st.change.after) = std::move(lm);
       }

@@ -40,7 +40,8 @@
 //     model_id, kind ('surface' | 'line'), feature_index (PK: the three),
 //     ignored INTEGER 0/1, label TEXT
 //   edit_log           the history undo and redo walk
-//     seq INTEGER PK (increasing), time_utc TEXT, kind TEXT, summary TEXT,
+//     seq INTEGER PK AUTOINCREMENT (increasing, never reused: an entry
+//       dropped from the redo stack keeps its number), time_utc TEXT, kind TEXT, summary TEXT,
 //     undone INTEGER 0/1 (1: on the redo stack),
 //     undoable INTEGER 0/1 (0: a whole-map replaceAll(); undo stops there)
 //   edit_change        the local models one log entry changed
@@ -48,7 +49,14 @@
 //     model_id INTEGER, model_position INTEGER (its local_model.position),
 //     before, after BLOB or NULL: encodeLocalModel() (the FACETMAP v2 record;
 //       NULL before: the edit added it, NULL after: removed it),
-//     before_crc, after_crc INTEGER: their CRC-32
+//     before_crc, after_crc INTEGER: their CRC-32,
+//     shared_heavy INTEGER 0/1: 1 when the edit left the heavy parts alone
+//       (every surface's outline, free-space samples and histogram, and the
+//       thumbnail: ~90 % of a record) and both records were written without
+//       them. Undo and redo are last-in-first-out, so when an entry is walked
+//       the stored local model is in the entry's before (redo) or after
+//       (undo) state: its heavy parts are the ones the records lack. An
+//       annotation edit so logs ~15 KB instead of ~200 KB.
 //
 // Migrations: opening read-write a file of an older schema version runs
 // the steps of migrations() from its version up, in one transaction with the
@@ -107,13 +115,14 @@ CREATE TABLE feature_annotation(
   ignored INTEGER NOT NULL CHECK (ignored IN (0, 1)), label TEXT NOT NULL,
   PRIMARY KEY (model_id, kind, feature_index)) WITHOUT ROWID;
 CREATE TABLE edit_log(
-  seq INTEGER PRIMARY KEY, time_utc TEXT NOT NULL, kind TEXT NOT NULL, summary TEXT NOT NULL,
+  seq INTEGER PRIMARY KEY AUTOINCREMENT, time_utc TEXT NOT NULL, kind TEXT NOT NULL, summary TEXT NOT NULL,
   undone INTEGER NOT NULL CHECK (undone IN (0, 1)),
   undoable INTEGER NOT NULL CHECK (undoable IN (0, 1)));
 CREATE TABLE edit_change(
   seq INTEGER NOT NULL REFERENCES edit_log(seq) ON DELETE CASCADE,
   position INTEGER NOT NULL, model_id INTEGER NOT NULL, model_position INTEGER NOT NULL,
   before BLOB, before_crc INTEGER, after BLOB, after_crc INTEGER,
+  shared_heavy INTEGER NOT NULL CHECK (shared_heavy IN (0, 1)),
   PRIMARY KEY (seq, position)) WITHOUT ROWID;
 )sql";
 

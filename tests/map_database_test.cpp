@@ -203,7 +203,20 @@ TEST(MapDatabaseEdits, SizeReportCountsTheParts) {
   for (const auto& lm : s0.models) features += encodeModelFeatures(lm).size(), jpeg += lm.thumbnail_jpeg.size();
   EXPECT_EQ(r.feature_bytes, features);
   EXPECT_EQ(r.thumbnail_bytes, jpeg);
-  EXPECT_EQ(r.log_bytes, encodeLocalModel(s0.models[2]).size() + encodeLocalModel(s1.models[2]).size());
+  // A rename leaves outlines, samples, histograms and the thumbnail alone:
+  // the log holds both records without them (schema: shared_heavy).
+  auto light = [](recognition::LocalModel m) {
+    m.thumbnail_jpeg.clear();
+    for (auto& s : m.surfaces) s.outline_m.clear(), s.outline_triangles.clear(), s.samples_m.clear(), s.descriptor = {};
+    return m;
+  };
+  EXPECT_EQ(r.log_bytes, encodeLocalModel(light(s0.models[2])).size() + encodeLocalModel(light(s1.models[2])).size());
+  EXPECT_LT(r.log_bytes, encodeLocalModel(s0.models[2]).size() + encodeLocalModel(s1.models[2]).size());
+  // ... and undo and redo put the stored heavy parts back.
+  ASSERT_TRUE(db.undo().has_value());
+  expectSameMap(s0, db.load());
+  ASSERT_TRUE(db.redo().has_value());
+  expectSameMap(s1, db.load());
   EXPECT_GT(r.annotation_bytes, 0u);
   EXPECT_GE(r.file_bytes, features + jpeg + r.log_bytes);
 }

@@ -37,7 +37,7 @@ expect 0 'undid #4 \(flag' "$facet" map undo "$map"
 expect 0 '#5 .*notes .*\(undone\)' "$facet" map history "$map"
 expect 0 'redid #4 \(flag' "$facet" map redo "$map"
 # A new edit drops the redo stack.
-expect 0 'edit #5 \(rename' "$facet" map edit "$map" rename 4 "Sink"
+expect 0 'edit #6 \(rename' "$facet" map edit "$map" rename 4 "Sink"
 expect 3 'nothing to redo' "$facet" map redo "$map"
 expect 0 'ok \(schema version 1, 15 local models' "$facet" map check "$map"
 

@@ -8,7 +8,8 @@
 # Writes out/synth-small/ (contact_sheet.png, manifest.json, map/, queries/),
 # out/render-synth.png, out/render.png, and the per-frame features (planes,
 # outlines, 3-D lines: JSON + overlay PNG) in out/features-synth/ and
-# out/features/, the demo map out/synth-small.facetmap, the recognition benchmark
+# out/features/, the demo map out/synth-small.facetmap (and as glTF 2.0 and
+# JSON: out/synth-small.glb, out/synth-small.json), the recognition benchmark
 # in out/eval-recognition/ and the descriptor benchmark in out/eval-descriptors/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,7 +34,9 @@ seven=../shared/data/7scenes-redkitchen-seq01
 # every query of the four subsets and the unknown places) and, when the
 # shared data is there, the 7-Scenes protocol. Prints the tables.
 $facet map build $demo/map --out out/synth-small.facetmap
-$facet localize --map out/synth-small.facetmap $demo/queries/unchanged --frames 0:1 --top 3
+$facet map check out/synth-small.facetmap
+$facet localize --map out/synth-small.facetmap $demo/queries/unchanged --frames 0:1 --top 3 --gltf out/localize-synth.glb
+$facet map export out/synth-small.facetmap --gltf out/synth-small.glb --json out/synth-small.json --cloud source
 $facet eval recognition --synthetic $demo --seven-scenes $seven --out out/eval-recognition
 echo "run: recognition tables, per-query CSVs and trade-off curves (SVG) in out/eval-recognition/"
 

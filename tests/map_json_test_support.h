@@ -1,6 +1,6 @@
 // Sample maps for tests/map_json_test.cpp, with every field of every struct
 // set to a value other than its default (so a reader that drops a field
-// fails), and a bit-exact comparison of two maps.
+// fails); the comparison is map_samples.h's.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 
 #include "core/recognition/local_model.h"
 #include "maps/map_json.h"
+#include "map_samples.h"
 
 namespace facet::test::map_json {
 
@@ -27,37 +28,13 @@ inline Map fromJson(const std::string& text, const std::string& name = "test.jso
   return readMapJson(in, name);
 }
 
-inline Eigen::Isometry3d randomPose(std::mt19937& rng) {
-  std::normal_distribution<double> g(0, 1);
-  const Eigen::Quaterniond q = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = q.toRotationMatrix();
-  T.translation() = Eigen::Vector3d(g(rng), g(rng), g(rng)) * 3;
-  return T;
-}
-
-inline Eigen::Matrix3d randomMatrix(std::mt19937& rng) {  // not symmetric: the JSON keeps all 9 entries
-  std::uniform_real_distribution<double> u(-1, 1);
-  Eigen::Matrix3d m;
-  for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = u(rng);
-  return m;
-}
+using test::randomHistogram;
+using test::randomMatrix;  // not symmetric: the JSON keeps all 9 entries
+using test::randomPose;
 
 inline Eigen::Vector3f randomPoint(std::mt19937& rng) {
   std::uniform_real_distribution<float> u(-2, 2);
   return {u(rng), u(rng), 2.f + u(rng)};
-}
-
-// Descriptor HSV16S: 48 cells.
-inline descriptors::Histogram randomHistogram(std::mt19937& rng, int every = 3) {
-  descriptors::Histogram h;
-  std::uniform_real_distribution<float> w(0.01f, 1.f);
-  float sum = 0;
-  for (uint32_t c = 0; c < 48; ++c)
-    if (rng() % uint32_t(every) == 0) h.cells.push_back(c), h.weights.push_back(w(rng)), sum += h.weights.back();
-  for (float& v : h.weights) v /= sum;
-  h.samples = int(rng() % 5000) + 1;
-  return h;
 }
 
 inline ModelSurface randomSurface(std::mt19937& rng, int samples, int outline_vertices) {
@@ -187,101 +164,11 @@ inline Map binaryRepresentable(Map map) {
   return map;
 }
 
-inline bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-inline bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-
-template <typename A>
-::testing::AssertionResult sameBitsAll(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<A>& b) {
-  for (Eigen::Index i = 0; i < a.size(); ++i)
-    if (!sameBits(a.derived().data()[i], b.derived().data()[i]))
-      return ::testing::AssertionFailure() << "coefficient " << i << ": " << a.derived().data()[i] << " vs "
-                                           << b.derived().data()[i];
-  return ::testing::AssertionSuccess();
-}
-
-inline void expectSamePoints(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) EXPECT_TRUE(sameBitsAll(a[i], b[i])) << "point " << i;
-}
-
-inline void expectSameSurface(const ModelSurface& a, const ModelSurface& b) {
-  EXPECT_TRUE(sameBitsAll(a.n, b.n));
-  EXPECT_TRUE(sameBits(a.rho_m, b.rho_m));
-  EXPECT_TRUE(sameBitsAll(a.centroid_m, b.centroid_m));
-  EXPECT_TRUE(sameBitsAll(a.R_model_surface, b.R_model_surface));
-  EXPECT_TRUE(sameBitsAll(a.cov_s1_s2_rho, b.cov_s1_s2_rho));
-  EXPECT_TRUE(sameBitsAll(a.extent_m, b.extent_m));
-  EXPECT_EQ(a.pixel_count, b.pixel_count);
-  EXPECT_TRUE(sameBits(a.area_m2, b.area_m2));
-  EXPECT_TRUE(sameBits(a.informativeness, b.informativeness));
-  EXPECT_EQ(a.descriptor.cells, b.descriptor.cells);
-  ASSERT_EQ(a.descriptor.weights.size(), b.descriptor.weights.size());
-  for (size_t i = 0; i < a.descriptor.weights.size(); ++i)
-    EXPECT_TRUE(sameBits(a.descriptor.weights[i], b.descriptor.weights[i])) << "weight " << i;
-  EXPECT_EQ(a.descriptor.samples, b.descriptor.samples);
-  expectSamePoints(a.samples_m, b.samples_m);
-  expectSamePoints(a.outline_m, b.outline_m);
-  EXPECT_EQ(a.outline_triangles, b.outline_triangles);
-  EXPECT_TRUE(sameBitsAll(a.mean_rgb, b.mean_rgb));
-  EXPECT_EQ(a.ignored, b.ignored);
-  EXPECT_EQ(a.label, b.label);
-}
-
-inline void expectSameLine(const ModelLine& a, const ModelLine& b) {
-  EXPECT_TRUE(sameBitsAll(a.p0_m, b.p0_m));
-  EXPECT_TRUE(sameBitsAll(a.p1_m, b.p1_m));
-  EXPECT_TRUE(sameBitsAll(a.direction, b.direction));
-  EXPECT_TRUE(sameBits(a.length_m, b.length_m));
-  EXPECT_TRUE(sameBitsAll(a.cov_p0_m2, b.cov_p0_m2));
-  EXPECT_TRUE(sameBitsAll(a.cov_p1_m2, b.cov_p1_m2));
-  EXPECT_EQ(a.type, b.type);
-  EXPECT_EQ(a.support_px, b.support_px);
-  EXPECT_EQ(a.ignored, b.ignored);
-  EXPECT_EQ(a.label, b.label);
-}
-
-inline void expectSameMap(const Map& a, const Map& b) {
-  EXPECT_EQ(a.camera.width, b.camera.width);
-  EXPECT_EQ(a.camera.height, b.camera.height);
-  EXPECT_TRUE(sameBits(a.camera.fx, b.camera.fx));
-  EXPECT_TRUE(sameBits(a.camera.fy, b.camera.fy));
-  EXPECT_TRUE(sameBits(a.camera.cx, b.camera.cx));
-  EXPECT_TRUE(sameBits(a.camera.cy, b.camera.cy));
-  EXPECT_EQ(a.descriptor, b.descriptor);
-  EXPECT_EQ(a.source, b.source);
-  EXPECT_EQ(a.poses_known, b.poses_known);
-  ASSERT_EQ(a.params.size(), b.params.size());
-  for (size_t i = 0; i < a.params.size(); ++i) {
-    EXPECT_EQ(a.params[i].first, b.params[i].first);
-    EXPECT_TRUE(sameBits(a.params[i].second, b.params[i].second)) << a.params[i].first;
-  }
-  ASSERT_EQ(a.models.size(), b.models.size());
-  for (size_t m = 0; m < a.models.size(); ++m) {
-    SCOPED_TRACE("local model " + std::to_string(m));
-    const LocalModel &x = a.models[m], &y = b.models[m];
-    EXPECT_EQ(x.id, y.id);
-    EXPECT_EQ(x.name, y.name);
-    EXPECT_TRUE(sameBitsAll(x.T_map_model.matrix(), y.T_map_model.matrix()));
-    EXPECT_EQ(x.source_frames, y.source_frames);
-    ASSERT_EQ(x.T_model_source.size(), y.T_model_source.size());
-    for (size_t s = 0; s < x.T_model_source.size(); ++s)
-      EXPECT_TRUE(sameBitsAll(x.T_model_source[s].matrix(), y.T_model_source[s].matrix())) << "source " << s;
-    EXPECT_EQ(x.notes, y.notes);
-    EXPECT_EQ(x.tags, y.tags);
-    EXPECT_EQ(x.edited_utc, y.edited_utc);
-    EXPECT_TRUE(sameBitsAll(x.gravity, y.gravity));
-    EXPECT_EQ(x.thumbnail_jpeg, y.thumbnail_jpeg);
-    ASSERT_EQ(x.surfaces.size(), y.surfaces.size());
-    for (size_t k = 0; k < x.surfaces.size(); ++k) {
-      SCOPED_TRACE("surface " + std::to_string(k));
-      expectSameSurface(x.surfaces[k], y.surfaces[k]);
-    }
-    ASSERT_EQ(x.lines.size(), y.lines.size());
-    for (size_t k = 0; k < x.lines.size(); ++k) {
-      SCOPED_TRACE("line " + std::to_string(k));
-      expectSameLine(x.lines[k], y.lines[k]);
-    }
-  }
-}
+// The bit-exact comparison is the map file tests' (map_samples.h).
+using test::expectSameLine;
+using test::expectSameMap;
+using test::expectSameSurface;
+using test::sameBits;
+using test::sameBitsAll;
 
 }  // namespace facet::test::map_json

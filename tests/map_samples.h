@@ -37,13 +37,13 @@ inline Eigen::Matrix3d randomMatrix(std::mt19937& rng) {
   return m;
 }
 
-// Descriptor HSV16S: 48 cells.
-inline descriptors::Histogram randomHistogram(std::mt19937& rng) {
+// Descriptor HSV16S: 48 cells, about one in `every` of them set.
+inline descriptors::Histogram randomHistogram(std::mt19937& rng, int every = 3) {
   descriptors::Histogram h;
   std::uniform_real_distribution<float> w(0.01f, 1.f);
   float sum = 0;
   for (uint32_t c = 0; c < 48; ++c)
-    if (rng() % 3 == 0) h.cells.push_back(c), h.weights.push_back(w(rng)), sum += h.weights.back();
+    if (rng() % uint32_t(every) == 0) h.cells.push_back(c), h.weights.push_back(w(rng)), sum += h.weights.back();
   for (float& v : h.weights) v /= sum;
   h.samples = int(rng() % 5000) + 1;
   return h;
@@ -134,6 +134,7 @@ inline Map smallMap() {
 // ------------------------------------------------------------ comparison
 
 inline bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+inline bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 template <typename A>
 ::testing::AssertionResult sameBitsAll(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<A>& b) {

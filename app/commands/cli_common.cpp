@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include "core/point_cloud.h"
 #include "core/recognition/local_model.h"
+#include "maps/gltf_export.h"
 
 #include <unistd.h>
 
@@ -172,6 +174,23 @@ ParamSet paramsOfMap(const recognition::Map& map, const std::string& map_path) {
     }
   }
   return params;
+}
+
+ColouredPoints framePoints(const Frame& frame, const OrganizedCloud& cloud, int stride_px) {
+  ColouredPoints p;
+  const cv::Mat& c = frame.color_registered;
+  const bool colour = !c.empty() && c.type() == CV_8UC3 && c.cols == cloud.width && c.rows == cloud.height;
+  for (int v = 0; v < cloud.height; v += stride_px)
+    for (int u = 0; u < cloud.width; u += stride_px) {
+      const float* q = cloud.at(u, v);
+      if (!std::isfinite(q[2])) continue;
+      p.points_model_m.emplace_back(q[0], q[1], q[2]);
+      if (colour) {
+        const cv::Vec3b bgr = c.at<cv::Vec3b>(v, u);
+        p.rgb.push_back({bgr[2], bgr[1], bgr[0]});
+      }
+    }
+  return p;
 }
 
 }  // namespace facet::cli

@@ -12,6 +12,10 @@
 #include "core/params.h"
 #include "core/recording.h"
 
+namespace facet {
+struct ColouredPoints;  // maps/gltf_export.h
+struct OrganizedCloud;  // core/point_cloud.h
+}
 namespace facet::recognition {
 struct Map;
 }
@@ -63,6 +67,10 @@ void checkSameCamera(const PinholeIntrinsics& map_camera, const Recording& rec, 
 // The registry values stored in a map (its build parameters); InputError
 // naming the map for a stored value this Facet does not accept.
 ParamSet paramsOfMap(const recognition::Map& map, const std::string& map_path);
+
+// Every stride-th pixel of every stride-th row of a back-projected frame, in
+// its camera frame, with its colour (none when the frame has no colour).
+ColouredPoints framePoints(const Frame& frame, const OrganizedCloud& cloud, int stride_px);
 
 // Subcommand registration (one file each).
 void addInfoCommand(CLI::App& app);

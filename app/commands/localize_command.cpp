@@ -36,26 +36,6 @@ struct LocalizeArgs {
   ParamSet params;
 };
 
-// The query frame as a coloured cloud (every 4th pixel), in its own frame.
-ColouredPoints queryCloud(const Frame& f, const RgbdCalibration& calib) {
-  OrganizedCloud cloud;
-  BackProjector(calib).run(f.depth_raw, &cloud);
-  ColouredPoints p;
-  const cv::Mat& c = f.color_registered;
-  for (int v = 0; v < cloud.height; v += 4)
-    for (int u = 0; u < cloud.width; u += 4) {
-      const float* q = cloud.at(u, v);
-      if (!std::isfinite(q[2])) continue;
-      p.points_model_m.emplace_back(q[0], q[1], q[2]);
-      if (!c.empty()) {
-        const cv::Vec3b bgr = c.at<cv::Vec3b>(v, u);
-        p.rgb.push_back({bgr[2], bgr[1], bgr[0]});
-      }
-    }
-  if (p.rgb.size() != p.points_model_m.size()) p.rgb.clear();
-  return p;
-}
-
 nlohmann::json poseJson(const Eigen::Isometry3d& T) {
   nlohmann::json m = nlohmann::json::array();
   for (int r = 0; r < 4; ++r)
@@ -105,7 +85,9 @@ void runLocalize(const LocalizeArgs& a) {
           std::fprintf(stderr, "localize: %s has %zu hypotheses, no rank %d: no glTF written\n", f.info.name.c_str(),
                        r.ranked.size(), a.gltf_rank);
         } else {
-          const ColouredPoints cloud = queryCloud(f, rec->calibration());
+          OrganizedCloud xyz;
+          BackProjector(rec->calibration()).run(f.depth_raw, &xyz);
+          const ColouredPoints cloud = framePoints(f, xyz, 4);
           exportLocalizationGltf(map, query, r, size_t(a.gltf_rank - 1), out, {}, &cloud);
           if (!a.json) std::printf("%s: hypothesis %d as glTF -> %s\n", f.info.name.c_str(), a.gltf_rank, out.c_str());
         }

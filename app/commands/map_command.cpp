@@ -1,7 +1,8 @@
 // facet map build DIR --out MAP: local models from an RGB-D recording
 // (keyframes by motion when it has poses, every N frames, or a list; images
 // from one viewpoint fused), saved as a Facet map file.
-// facet map info MAP: what a map holds.
+// facet map show|info, edit, undo, ...: map_edit_command.cpp; export and
+// import: map_export_command.cpp.
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -80,25 +81,6 @@ void runMapBuild(const MapBuildArgs& a) {
               map.descriptor.empty() ? "none" : map.descriptor.c_str(), a.out.c_str());
 }
 
-void runMapInfo(const std::string& path) {
-  const recognition::Map map = maps::loadAnyMap(path);
-  std::printf("%s: %zu local models, camera %dx%d fx %.2f fy %.2f, descriptor %s, built from %s%s\n", path.c_str(),
-              map.models.size(), map.camera.width, map.camera.height, map.camera.fx, map.camera.fy,
-              map.descriptor.empty() ? "none" : map.descriptor.c_str(), map.source.c_str(),
-              map.poses_known ? "" : " (no poses)");
-  std::printf("  %-4s %-22s %8s %8s %6s  %s\n", "id", "name", "surfaces", "lines", "images", "position (m)");
-  for (const auto& m : map.models) {
-    const Eigen::Vector3d t = m.T_map_model.translation();
-    std::string tags;
-    for (const auto& tag : m.tags) tags += (tags.empty() ? "  [" : ", ") + tag;
-    if (!tags.empty()) tags += "]";
-    const std::string note = m.notes.substr(0, m.notes.find('\n'));
-    std::printf("  %-4d %-22s %8zu %8zu %6zu  %7.3f %7.3f %7.3f%s%s%s\n", m.id, m.name.c_str(), m.surfaces.size(),
-                m.lines.size(), m.source_frames.size(), t.x(), t.y(), t.z(), tags.c_str(),
-                note.empty() ? "" : "  # ", note.c_str());
-  }
-}
-
 }  // namespace
 
 void addMapCommand(CLI::App& app) {
@@ -134,10 +116,6 @@ void addMapCommand(CLI::App& app) {
   addParamFlags(*b, a->params, "descriptors");
   b->callback([a] { setExitCode(runGuarded([&] { runMapBuild(*a); })); });
 
-  auto path = std::make_shared<std::string>();
-  auto* info = map->add_subcommand("info", "List a map's local models");
-  info->add_option("map", *path, "Map file")->required();
-  info->callback([path] { setExitCode(runGuarded([&] { runMapInfo(*path); })); });
 
   addMapEditCommands(*map);
   addMapExportCommands(*map);

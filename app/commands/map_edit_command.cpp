@@ -157,6 +157,7 @@ void addMapEditCommands(CLI::App& map) {
   auto show_id = std::make_shared<int>(-1);
   auto show_features = std::make_shared<bool>(false);
   auto* show = map.add_subcommand("show", "A map's local models, or one of them in detail (its features with --features)");
+  show->alias("info");
   show->add_option("map", *show_path, "Map file")->required();
   show->add_option("id", *show_id, "Local model id (see the list)");
   show->add_flag("--features", *show_features, "With an id: list every surface and line with its flag and label");

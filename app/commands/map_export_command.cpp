@@ -51,20 +51,8 @@ std::vector<ColouredPoints> cloudsOf(const recognition::Map& map, const ExportAr
                                         std::to_string(m.id) + "'s image): is this the recording the map was built from?");
     const Frame frame = rec->load(f->second);
     back.run(frame.depth_raw, &cloud);
-    ColouredPoints p;
+    ColouredPoints p = framePoints(frame, cloud, a.cloud_stride_px);
     p.model_id = m.id;
-    const cv::Mat& c = frame.color_registered;
-    for (int v = 0; v < cloud.height; v += a.cloud_stride_px)
-      for (int u = 0; u < cloud.width; u += a.cloud_stride_px) {
-        const float* q = cloud.at(u, v);
-        if (!std::isfinite(q[2])) continue;
-        p.points_model_m.emplace_back(q[0], q[1], q[2]);
-        if (!c.empty()) {
-          const cv::Vec3b bgr = c.at<cv::Vec3b>(v, u);
-          p.rgb.push_back({bgr[2], bgr[1], bgr[0]});
-        }
-      }
-    if (!p.rgb.empty() && p.rgb.size() != p.points_model_m.size()) p.rgb.clear();
     out.push_back(std::move(p));
   }
   bar.update(map.models.size(), map.models.size());

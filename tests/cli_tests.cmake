@@ -54,7 +54,7 @@ facet_cli_test(localize_7scenes 0 "^localize: 3 of 3 queries recognised" --needs
 facet_cli_test(localize_json 0 "\"direction_llr\"" --needs ${_7s} -- $<TARGET_FILE:facet> localize --map ${_scratch}/7s.facetmap ${_7s} --frames 600:601 --calibration ${_calib} --json --top 2)
 facet_cli_test(localize_unknown 0 "^frame-000830: unknown place" --needs ${_7s} -- $<TARGET_FILE:facet> localize --map ${_scratch}/7s.facetmap ${_7s} --frames 830:831 --calibration ${_calib})
 facet_cli_test(localize_other_camera 3 "7s.facetmap: was built with a 640x480 depth camera \\(fx 598.8" --needs ${_tum} -- $<TARGET_FILE:facet> localize --map ${_scratch}/7s.facetmap ${_tum})
-facet_cli_test(map_edit_session 0 "^session ok" --needs ${_7s} -- ${CMAKE_CURRENT_SOURCE_DIR}/cli/map_edit_session.sh $<TARGET_FILE:facet> ${_scratch}/7s.facetmap ${_scratch}/edit-session)
+facet_cli_test(map_edit_session 0 "^session ok" --needs ${_7s} -- ${CMAKE_CURRENT_SOURCE_DIR}/cli/map_edit_session.sh $<TARGET_FILE:facet> ${_scratch}/7s.facetmap ${_scratch}/edit-session ${_7s} ${_calib})
 facet_cli_test(map_json_roundtrip_eval 0 "^round trip ok" --needs ${_7s} -- ${CMAKE_CURRENT_SOURCE_DIR}/cli/map_roundtrip.sh $<TARGET_FILE:facet> ${_scratch}/7s.facetmap ${_scratch}/roundtrip)
 facet_cli_test(map_export_gltf 0 "glTF 2.0, [0-9]+ points" --needs ${_7s} -- $<TARGET_FILE:facet> map export ${_scratch}/7s.facetmap --gltf ${_scratch}/7s.glb --cloud source --calibration ${_calib} --cloud-stride-px 8)
 facet_cli_test(map_export_nothing 2 "nothing to export" -- $<TARGET_FILE:facet> map export ${_corpus}/small.fmap)

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# map_edit_session.sh FACET MAP SCRATCH: an operator's session on a copy of
-# MAP through the command line — rename, tag, notes, flag features, undo and
-# redo across runs, the history, the integrity check, the errors a user can
-# make — each step checked. Prints "session ok" at the end.
+# map_edit_session.sh FACET MAP SCRATCH [RECORDING CALIBRATION]: an
+# operator's session on a copy of MAP through the command line — rename, tag,
+# notes, flag features, undo and redo across runs, the history, the integrity
+# check, the errors a user can make, and (with the 7-Scenes recording) adding
+# a local model from two frames, which then recognises a query beside them —
+# each step checked. Prints "session ok" at the end.
 set -u
-facet=$1 src=$2 dir=$3
+facet=$1 src=$2 dir=$3 rec=${4:-} calib=${5:-}
 mkdir -p "$dir"
 map=$dir/session.facetmap
 rm -f "$map" "$map-wal" "$map-shm"
@@ -47,6 +49,16 @@ expect 3 'surface 40 is out of range \(it has 40 surfaces, 0..39\)' "$facet" map
 expect 3 'has no tag "office" \(its tags: counter, window\)' "$facet" map edit "$map" untag 3 office
 expect 2 'kind: .*not in' "$facet" map edit "$map" ignore 3 plane 1
 expect 0 'ok \(schema version 1' "$facet" map check "$map"
+
+# A new local model from two images of one viewpoint (frames 700 and 702),
+# fused; a query right beside them is then recognised as that place.
+if [[ -n $rec ]]; then
+  expect 0 'added local model 15 "counter left" \([0-9]+ surfaces, [0-9]+ lines\)' \
+    "$facet" map edit "$map" add "$rec" --frames 700,702 --name "counter left" --calibration "$calib"
+  expect 0 'recognised: local model counter left' "$facet" localize --map "$map" "$rec" --frames 701:702 --calibration "$calib"
+  expect 0 'undid #[0-9]+ \(add' "$facet" map undo "$map"
+  expect 0 'ok \(schema version 1, 15 local models' "$facet" map check "$map"
+fi
 
 # A read-only copy opens and shows, but refuses edits and stays as it was.
 ro=$dir/readonly.facetmap

@@ -69,8 +69,11 @@ void runLocalize(const LocalizeArgs& a) {
     if (!a.any_camera) checkSameCamera(map.camera, *rec, a.map);
     size_t first = 0, last = rec->size();
     if (!a.frames.empty()) parseRange(a.frames, rec->size(), &first, &last);
-    recognition::FrameProcessor proc(rec->calibration(),
-                                     recognition::frameProcessorOptionsFromParams(params, map.descriptor.empty() ? "none" : map.descriptor));
+    auto processing = recognition::frameProcessorOptionsFromParams(params, map.descriptor.empty() ? "none" : map.descriptor);
+    // The glTF scene draws the query's segments as their outlines (recognition
+    // does not use them, so the answers are the same; ~1 ms more per frame).
+    processing.map_extras = !a.gltf.empty();
+    recognition::FrameProcessor proc(rec->calibration(), processing);
     for (size_t i = first; i < last; ++i) {
       const Frame f = rec->load(i);
       recognition::ProcessingTimes pt;

@@ -2,7 +2,8 @@
 // recording given on it into the studio model and runs the studio
 // (ui/studio_app.h). A recording that cannot be opened is not fatal: the
 // error is shown in the recording panel (and printed), and the user can
-// type another path.
+// type another path. The same holds for the map given with --map (shown in
+// the map panel).
 #include <malloc.h>
 
 #include <CLI/CLI.hpp>
@@ -35,7 +36,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TOP_PAD, 64 << 20);
 
-  std::string recording_path, calibration_path, size_text = "1280x800";
+  std::string recording_path, calibration_path, map_path, size_text = "1280x800";
   facet::RecordingOptions rec_options;
   facet::ui::StudioOptions studio;
   long start_frame = 0;
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Facet Studio: browse an RGB-D recording - its frames, depth and the frame's coloured "
       "point cloud in 3-D.\nKeys: Left/Right step a frame, Space play/pause, Esc or Ctrl+Q quit; "
-      "in the 3-D view drag to orbit, right-drag to pan, wheel to zoom.\nExit codes: 0 ok, "
+      "Ctrl+Z / Ctrl+Y undo / redo a map edit; in the 3-D view drag to orbit, right-drag to pan, wheel to zoom.\nExit codes: 0 ok, "
       "1 internal error, 2 bad command line, 3 bad input data, 4 rendering unavailable."};
   app.set_version_flag("--version", "facet-studio 0.1.0");
   app.add_option("recording", recording_path, "Recording folder (or a single depth image file) to open");
@@ -71,6 +72,7 @@ int main(int argc, char** argv) {
       ->default_val("1280x800");
   app.add_option("--frame", start_frame, "Frame to show first (0-based)")->check(CLI::NonNegativeNumber);
   app.add_flag("--play", play, "Start playing");
+  app.add_option("--map", map_path, "Map database (.facetmap) to open in the map editor panel");
   try {
     app.parse(argc, argv);
     if (!parseSize(size_text, &studio.width_px, &studio.height_px))
@@ -103,6 +105,10 @@ int main(int argc, char** argv) {
       model.setPlaying(play);
     }
   }
+
+  // Not fatal either: the map panel shows the message and takes another path.
+  if (!map_path.empty() && !model.map().openMap(map_path))
+    std::cerr << "facet-studio: " << model.map().lastMessage() << "\n";
 
   try {
     const facet::ui::StudioRunResult r = facet::ui::runStudio(model, studio);

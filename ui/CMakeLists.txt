@@ -1,18 +1,20 @@
 # facet_ui: Facet Studio's Dear ImGui panels and main loop, on render + maps +
-# core. The only layer that includes ImGui. studio_model.cpp and
-# frame_images.cpp use neither ImGui nor GL, so their logic is tested without
+# core. The only layer that includes ImGui. studio_model.cpp, studio_map.cpp
+# and frame_images.cpp use neither ImGui nor GL, so their logic is tested without
 # a window.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB IMPORTED_TARGET stb)
 
 add_library(facet_ui
   studio_model.cpp
+  studio_map.cpp
   frame_images.cpp
   studio_app.cpp
   panels/recording_panel.cpp
   panels/frame_panel.cpp
   panels/viewport_panel.cpp
   panels/status_bar.cpp
+  panels/map_panel.cpp
 )
 # Debian's libimgui.a holds the GLFW and OpenGL3 backends and needs libstb
 # (stb_truetype, stb_rect_pack) to link.

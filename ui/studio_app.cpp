@@ -18,6 +18,7 @@
 #include "render/gl_context.h"
 #include "render/offscreen_target.h"
 #include "ui/panels/frame_panel.h"
+#include "ui/panels/map_panel.h"
 #include "ui/panels/recording_panel.h"
 #include "ui/panels/status_bar.h"
 #include "ui/panels/viewport_panel.h"
@@ -83,23 +84,30 @@ void applyTheme() {
   io.Fonts->AddFontDefault();
 }
 
-// [SECTION] layout: recording panel left, frame images top right, 3-D view
-// below them taking the rest, status bar at the bottom.
+// [SECTION] layout: recording panel top left, map panel below it, frame
+// images top right, 3-D view below them taking the rest, status bar at the
+// bottom. Without a map the map panel is a strip (its path field and a
+// hint), so the recording panel keeps the column; with one it gets most of
+// the column and the recording panel scrolls.
 struct Tile {
   ImVec2 pos, size;
 };
 struct Layout {
-  Tile recording, frame, viewport, status;
+  Tile recording, map, frame, viewport, status;
 };
 
-Layout tileDisplay(ImVec2 display) {
+Layout tileDisplay(ImVec2 display, bool map_open) {
   const float status_h = ImGui::GetTextLineHeight() + 8.f;
   const float body_h = std::max(100.f, display.y - status_h);
   const float left_w = std::min(display.x * 0.5f, std::clamp(display.x * 0.26f, 300.f, 400.f));
   const float right_w = display.x - left_w;
   const float frame_h = std::clamp(body_h * 0.38f, 190.f, 380.f);
   Layout l;
-  l.recording = {ImVec2(0, 0), ImVec2(left_w, body_h)};
+  const float line_h = ImGui::GetFrameHeightWithSpacing();
+  const float map_h = map_open ? std::clamp(body_h * 0.62f, std::min(body_h * 0.5f, 240.f), body_h - 150.f)
+                               : std::min(body_h * 0.4f, ImGui::GetFrameHeight() + 3.5f * line_h);
+  l.recording = {ImVec2(0, 0), ImVec2(left_w, body_h - map_h)};
+  l.map = {ImVec2(0, body_h - map_h), ImVec2(left_w, map_h)};
   l.frame = {ImVec2(left_w, 0), ImVec2(right_w, frame_h)};
   l.viewport = {ImVec2(left_w, frame_h), ImVec2(right_w, body_h - frame_h)};
   l.status = {ImVec2(0, body_h), ImVec2(display.x, status_h)};
@@ -149,6 +157,7 @@ class Session {
     gl3_ = std::make_unique<OpenGl3BackendScope>();
     if (!window_) ui_target_ = std::make_unique<render::OffscreenTarget>(options.width_px, options.height_px);
     recording_panel_ = std::make_unique<RecordingPanel>();
+    map_panel_ = std::make_unique<MapPanel>();
     frame_panel_ = std::make_unique<FramePanel>();
     viewport_panel_ = std::make_unique<ViewportPanel>();
     status_.backend = ctx.backend();
@@ -214,6 +223,7 @@ class Session {
         // The window's back buffer is read before the swap makes it undefined.
         result.last_frame_bgr = render::readFramebufferBgr(0, 0, fb_w, fb_h);
         result.viewport_rect_px = viewport_panel_->imageRect_px();
+        result.map_panel_rect_px = map_rect_;
       }
       if (window_)
         glfwSwapBuffers(window_);
@@ -261,13 +271,23 @@ class Session {
     // ImGui 1.86 names no letter keys but Ctrl shortcuts; its GLFW backend indexes
     // KeysDown by GLFW key code, which is the ASCII letter.
     if (window_ && io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_requested_ = true;
+    // Undo and redo of map edits; only here, with no text field active, so
+    // Ctrl+Z in a field still undoes typing there.
+    if (window_ && io.KeyCtrl && model_.map().hasMap()) {
+      const bool z = ImGui::IsKeyPressed(GLFW_KEY_Z, true), y = ImGui::IsKeyPressed(GLFW_KEY_Y, true);
+      if (z && !io.KeyShift) model_.map().undo();
+      if (y || (z && io.KeyShift)) model_.map().redo();
+    }
   }
 
   void drawPanels() {
     const ImVec2 display = ImGui::GetIO().DisplaySize;
-    const Layout layout = tileDisplay(display);
+    const Layout layout = tileDisplay(display, model_.map().hasMap());
     placeNext(layout.recording);
     recording_panel_->draw(model_);
+    placeNext(layout.map);
+    map_panel_->draw(model_);
+    map_rect_ = cv::Rect(int(layout.map.pos.x), int(layout.map.pos.y), int(layout.map.size.x), int(layout.map.size.y));
     placeNext(layout.frame);
     frame_panel_->draw(model_);
     placeNext(layout.viewport);
@@ -289,6 +309,8 @@ class Session {
   std::unique_ptr<OpenGl3BackendScope> gl3_;
   std::unique_ptr<render::OffscreenTarget> ui_target_;
   std::unique_ptr<RecordingPanel> recording_panel_;
+  std::unique_ptr<MapPanel> map_panel_;
+  cv::Rect map_rect_;  // the map panel's tile in the last frame
   std::unique_ptr<FramePanel> frame_panel_;
   std::unique_ptr<ViewportPanel> viewport_panel_;
 };

@@ -4,7 +4,8 @@
 //   egl     headless: no platform backend (display size and time step are set
 //           by hand, no input), ImGui drawn into an OffscreenTarget. For
 //           screenshots, tests and CI; needs --frames.
-// Keys (window): Left/Right step a frame, Space plays or pauses.
+// Keys (window): Left/Right step a frame, Space plays or pauses, Ctrl+Z
+// undoes a map edit, Ctrl+Y or Ctrl+Shift+Z redoes it (not while typing).
 // Not here: docking or saved layouts (ImGui 1.86 has no docking; the panels
 // are tiled by the app), file dialogs.
 #pragma once
@@ -35,6 +36,7 @@ struct StudioRunResult {
   size_t scenes_drawn = 0;     // 3-D view redraws (the view is redrawn only when it changed)
   cv::Mat last_frame_bgr;      // the last frame's whole UI, when screenshot or capture_last_frame
   cv::Rect viewport_rect_px;   // where the 3-D view's image was in that frame
+  cv::Rect map_panel_rect_px;  // the map panel's tile in that frame (display units; pixels headless)
   std::string gl_description;  // GL version / renderer
   double fps() const { return seconds > 0 ? frames_rendered / seconds : 0; }
 };

@@ -1,6 +1,7 @@
 // The state of Facet Studio as a plain model: the open recording (or why it
 // could not be opened), the current frame and what is derived from it (the
-// organised cloud and the scene geometry of the 3-D view), and playback.
+// organised cloud and the scene geometry of the 3-D view), playback, and
+// the map being edited (StudioMap, ui/studio_map.h).
 //
 // Panels read it and change it only through the command methods below, so
 // the behaviour is testable without a window or a GL context. No ImGui and
@@ -15,6 +16,7 @@
 #include "core/point_cloud.h"
 #include "core/recording.h"
 #include "render/scene_geometry.h"
+#include "ui/studio_map.h"
 
 namespace facet::ui {
 
@@ -80,6 +82,10 @@ class StudioModel {
   double playbackFps() const { return playback_fps_; }
   const StudioModelOptions& options() const { return options_; }
 
+  // The map editor's state; its commands are StudioMap's.
+  StudioMap& map() { return map_; }
+  const StudioMap& map() const { return map_; }
+
  private:
   void loadCurrentFrame();
 
@@ -98,6 +104,7 @@ class StudioModel {
   bool playing_ = false;
   double playback_fps_ = 30.0;
   double play_clock_s_ = 0;  // wall time since the last playback step
+  StudioMap map_;
 };
 
 }  // namespace facet::ui

@@ -25,7 +25,7 @@ void drawStatusBar(const StudioModel& model, const StatusInfo& info) {
       ImGui::TextColored(dimTextColor(), "paused");
     ImGui::SameLine(0, 18);
     ImGui::TextColored(dimTextColor(), "%s  \xc2\xb7  %s", info.backend.c_str(), info.gl_description.c_str());
-    const char* keys = "Left/Right: step   Space: play/pause   Esc: quit";
+    const char* keys = "Left/Right: step   Space: play/pause   Ctrl+Z/Y: undo/redo   Esc: quit";
     const float keys_x = ImGui::GetWindowWidth() - ImGui::CalcTextSize(keys).x - 10;
     ImGui::SameLine();
     if (ImGui::GetCursorPosX() + 18 < keys_x) {  // a narrow window drops the hint, not the renderer

@@ -12,6 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/params.h"
+#include "core/recognition/map_builder.h"
 #include "maps/map_database.h"
 #include "maps/map_json.h"
 #include "render/gl_context.h"
@@ -344,6 +346,49 @@ TEST(StudioMapGl, MapPanelWithASelectedModelMatchesTheGolden) {
   EXPECT_LT(panel.br().y, 800);
   // Only the panel: the status bar's frame time changes from run to run.
   expectMatchesGolden(shot(panel).clone(), "studio_map_panel.png");
+}
+
+// Real data: a map of three 7-Scenes frames beside their recording. The
+// numbers in the panel follow the feature extractor, so this one is checked
+// loosely and saved for a look (studio-map-7scenes.png), not held to a golden.
+TEST(StudioMapGl, SevenScenesMapBesideItsRecording) {
+  const fs::path dir = facet::test::dataDir() / "7scenes-redkitchen-seq01";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "no shared data at " << dir << " (set FACET_DATA_DIR to run this test)";
+  RecordingOptions ro;
+  ro.calibration_file = facet::test::sourceDir() / "assets/calibration/7scenes-kinect.json";
+  const std::unique_ptr<Recording> rec = facet::openRecording(dir, ro);
+  recognition::FrameProcessorOptions processing = recognition::frameProcessorOptionsFromParams(ParamSet(), "HSV16S");
+  processing.map_extras = true;
+  recognition::MapBuildOptions build;
+  build.selection = "list";
+  build.frames = {0, 150, 300};
+  build.fuse_radius_m = 0;
+  TempDir tmp;
+  maps::MapDatabase::create(tmp / "kitchen.facetmap", recognition::buildMap(*rec, processing, build));
+
+  StudioModel model;
+  ASSERT_TRUE(model.openRecording(dir, ro)) << model.openError();
+  ASSERT_TRUE(model.map().openMap(tmp / "kitchen.facetmap")) << model.map().lastMessage();
+  ASSERT_EQ(model.map().map()->models.size(), 3u);
+  ASSERT_TRUE(model.map().selectModel(model.map().map()->models[1].id));
+  ASSERT_TRUE(model.map().addTag(model.map().selectedId(), "table"));
+  StudioOptions o;
+  o.backend = "egl";
+  o.frames = 4;
+  o.capture_last_frame = true;
+  RUN_HEADLESS_OR_SKIP(r, model, o);
+  const cv::Mat& shot = r.last_frame_bgr;
+  ASSERT_EQ(shot.size(), cv::Size(1280, 800));
+#ifdef FACET_GLTEST_OUT
+  fs::create_directories(FACET_GLTEST_OUT);
+  cv::imwrite((fs::path(FACET_GLTEST_OUT) / "studio-map-7scenes.png").string(), shot);
+#endif
+  // The panel is drawn (text on the panel background), and the 3-D view
+  // keeps the size the recording tests ask for.
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(shot(r.map_panel_rect_px), mean, stddev);
+  EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 30.0) << "the map panel looks blank";
+  EXPECT_GT(r.viewport_rect_px.area(), 1280 * 800 / 3) << r.viewport_rect_px;
 }
 
 // [SECTION] facet-studio --map

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 
 #include "ui/panels/widgets.h"
 
@@ -114,6 +115,9 @@ void MapPanel::drawSelected(StudioMap& map) {
     return;
   }
   const int id = sel->id;
+  // An edit replaces or removes models, which would leave `sel` dangling for
+  // the widgets after it: the buttons only choose the command, run at the end.
+  std::function<void()> command;
   char title[96];
   std::snprintf(title, sizeof title, "Local model %d", id);
   sectionHeader(title);
@@ -124,24 +128,24 @@ void MapPanel::drawSelected(StudioMap& map) {
   ImGui::TextColored(dimTextColor(), "Name");
   ImGui::SameLine(label_w);
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::InputText("##name", &name_, ImGuiInputTextFlags_EnterReturnsTrue)) map.rename(id, name_);
+  if (ImGui::InputText("##name", &name_, ImGuiInputTextFlags_EnterReturnsTrue))
+    command = [&map, id, this] { map.rename(id, name_); };
   tooltip("Enter renames the local model (undoable)");
 
   ImGui::TextColored(dimTextColor(), "Notes");
   ImGui::InputTextMultiline("##notes", &notes_, ImVec2(-1, ImGui::GetTextLineHeight() * 3.2f));
   const bool notes_changed = notes_ != sel->notes;
   ImGui::BeginDisabled(!notes_changed);
-  if (ImGui::Button("Save notes")) map.setNotes(id, notes_);
+  if (ImGui::Button("Save notes")) command = [&map, id, this] { map.setNotes(id, notes_); };
   tooltip("Store the notes in the map (undoable)");
   ImGui::EndDisabled();
 
   ImGui::AlignTextToFramePadding();
   ImGui::TextColored(dimTextColor(), "Tags");
   ImGui::SameLine(label_w);
-  std::string remove_tag;  // removed after the loop, which iterates the model's tags
   for (const std::string& tag : sel->tags) {
     ImGui::PushID(tag.c_str());
-    if (ImGui::Button((tag + "  x").c_str())) remove_tag = tag;
+    if (ImGui::Button((tag + "  x").c_str())) command = [&map, id, tag] { map.removeTag(id, tag); };
     tooltip("Remove this tag (undoable)");
     ImGui::PopID();
     ImGui::SameLine();
@@ -149,10 +153,11 @@ void MapPanel::drawSelected(StudioMap& map) {
   ImGui::SetNextItemWidth(std::max(60.f, ImGui::GetContentRegionAvail().x));
   if (ImGui::InputTextWithHint("##newtag", "add tag", &new_tag_, ImGuiInputTextFlags_EnterReturnsTrue) &&
       !new_tag_.empty()) {
-    if (map.addTag(id, new_tag_)) new_tag_.clear();
+    command = [&map, id, this] {
+      if (map.addTag(id, new_tag_)) new_tag_.clear();
+    };
   }
   tooltip("Type a tag and press Enter");
-  if (!remove_tag.empty()) map.removeTag(id, remove_tag);
 
   ImGui::AlignTextToFramePadding();
   ImGui::TextColored(dimTextColor(), "t (m)");
@@ -162,10 +167,10 @@ void MapPanel::drawSelected(StudioMap& map) {
   ImGui::InputScalarN("##t", ImGuiDataType_Double, translation_m_, 3, nullptr, nullptr, "%.3f");
   tooltip("The local model's position in the map frame (metres); its rotation is kept");
   ImGui::SameLine();
-  if (ImGui::Button("Set pose") && map.selected()) {
-    Eigen::Isometry3d T = map.selected()->T_map_model;
+  if (ImGui::Button("Set pose")) {
+    Eigen::Isometry3d T = sel->T_map_model;
     T.translation() = Eigen::Vector3d(translation_m_[0], translation_m_[1], translation_m_[2]);
-    map.repose(id, T);
+    command = [&map, id, T] { map.repose(id, T); };
   }
   tooltip("Re-pose the local model in the map (undoable)");
 
@@ -187,7 +192,7 @@ void MapPanel::drawSelected(StudioMap& map) {
   tooltip("The local model to merge this one into");
   ImGui::SameLine();
   ImGui::BeginDisabled(target_k < 0);
-  if (ImGui::Button("Merge")) map.merge(merge_target_id_, id);
+  if (ImGui::Button("Merge")) command = [&map, id, keep = merge_target_id_] { map.merge(keep, id); };
   tooltip("Fuse this local model into the chosen one (in its frame) and remove this one (undoable)");
   ImGui::EndDisabled();
   ImGui::SameLine();
@@ -199,7 +204,7 @@ void MapPanel::drawSelected(StudioMap& map) {
     ImGui::Text("Remove local model %d \"%s\" from the map?", id, sel->name.c_str());
     ImGui::TextColored(dimTextColor(), "Undo brings it back.");
     if (ImGui::Button("Delete", ImVec2(100, 0))) {
-      map.remove(id);
+      command = [&map, id] { map.remove(id); };
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
@@ -207,11 +212,11 @@ void MapPanel::drawSelected(StudioMap& map) {
     ImGui::SetItemDefaultFocus();
     ImGui::EndPopup();
   }
+  if (command) command();
 }
 
 void MapPanel::drawExport(StudioMap& map) {
-  if (ImGui::IsWindowAppearing()) ImGui::SetNextItemOpen(true, ImGuiCond_Once);
-  if (!ImGui::CollapsingHeader("Export and save")) return;
+  if (!ImGui::CollapsingHeader("Export and save", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const float button_w = ImGui::CalcTextSize("Export glTF").x + 2 * ImGui::GetStyle().FramePadding.x;
   const float field_w = ImGui::GetContentRegionAvail().x - button_w - ImGui::GetStyle().ItemSpacing.x;
   ImGui::SetNextItemWidth(field_w);

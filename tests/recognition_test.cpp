@@ -621,7 +621,9 @@ TEST(SynthRecognition, FlaggedFeaturesTakeNoPart) {
     for (const Hypothesis& h : r2.ranked) {
       if (h.model != winner) continue;
       for (const FeatureMatch& m : h.surfaces)
-        if (m.neighbour_model < 0) EXPECT_FALSE(w.surfaces[size_t(m.model)].ignored) << "surface " << m.model;
+        if (m.neighbour_model < 0) {
+          EXPECT_FALSE(w.surfaces[size_t(m.model)].ignored) << "surface " << m.model;
+        }
       EXPECT_TRUE(h.lines.empty()) << "every line of the winner is flagged";
       for (int j : h.seed_model) EXPECT_FALSE(w.surfaces[size_t(j)].ignored) << "seed " << j;
       for (int j : h.contradicted) EXPECT_FALSE(w.surfaces[size_t(j)].ignored) << "contradicted " << j;

@@ -81,6 +81,7 @@ if(FACET_FUZZ)
                                        ${PROJECT_SOURCE_DIR}/maps/map_json_read.cpp
                                        ${PROJECT_SOURCE_DIR}/maps/base64.cpp
                                        ${PROJECT_SOURCE_DIR}/maps/map_file.cpp
+                                       ${PROJECT_SOURCE_DIR}/maps/map_codec.cpp
                                        ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
       target_link_libraries(fuzz_${t} PRIVATE nlohmann_json::nlohmann_json)
     endif()

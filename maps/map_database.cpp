@@ -510,8 +510,10 @@ std::optional<EditRecord> MapDatabase::redo(std::vector<ModelChange>* applied) {
 
 std::vector<EditRecord> MapDatabase::history() const {
   std::vector<EditRecord> out;
-  sql::Statement s = impl_->db.prepare("SELECT seq, time_utc, kind, summary, undone FROM edit_log ORDER BY seq");
-  while (s.step()) out.push_back({s.integer(0), s.text(1), s.text(2), s.text(3), s.integer(4) != 0});
+  sql::Statement s =
+      impl_->db.prepare("SELECT seq, time_utc, kind, summary, undone, undoable FROM edit_log ORDER BY seq");
+  while (s.step())
+    out.push_back({s.integer(0), s.text(1), s.text(2), s.text(3), s.integer(4) != 0, s.integer(5) != 0});
   return out;
 }
 

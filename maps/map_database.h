@@ -46,6 +46,7 @@ struct EditRecord {
   std::string kind;         // "rename", "remove", "merge", ... (map_edit.h)
   std::string summary;      // one line for people ("renamed local model 3 to \"Kitchen\"")
   bool undone = false;      // undone and not yet redone (the redo stack)
+  bool undoable = true;     // false: a whole-map replaceAll(), which undo stops at
 };
 
 enum class OpenMode {

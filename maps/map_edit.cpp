@@ -193,24 +193,30 @@ Edit mergeModels(const Map& map, int keep, int other, int max_surfaces, int max_
   return e;
 }
 
-Edit flagFeature(const Map& map, int id, FeatureKind kind, int index, std::optional<bool> ignored,
-                 std::optional<std::string> label) {
+Edit flagFeatures(const Map& map, int id, FeatureKind kind, const std::vector<int>& indices,
+                  std::optional<bool> ignored, std::optional<std::string> label) {
   const LocalModel& m = find(map, id);
   const bool surface = kind == FeatureKind::kSurface;
   const size_t count = surface ? m.surfaces.size() : m.lines.size();
   const char* what = surface ? "surface" : "line";
-  if (index < 0 || size_t(index) >= count)
-    throw InputError(modelWhere(id), std::string(what) + " " + std::to_string(index) + " is out of range (it has " +
-                                         std::to_string(count) + " " + what + "s, 0.." +
-                                         std::to_string(int(count) - 1) + ")");
+  if (indices.empty()) throw InputError(modelWhere(id), std::string("no ") + what + " given");
+  for (int index : indices)
+    if (index < 0 || size_t(index) >= count)
+      throw InputError(modelWhere(id), std::string(what) + " " + std::to_string(index) + " is out of range (it has " +
+                                           std::to_string(count) + " " + what + "s, 0.." +
+                                           std::to_string(int(count) - 1) + ")");
   if (!ignored && !label) throw InputError(modelWhere(id), "nothing to change: give a flag or a label");
   if (label && label->find_first_of("\n\r") != std::string::npos)
     throw InputError(modelWhere(id), "a feature's label is one line (it holds a line break)");
   Edit e;
   e.kind = "flag";
   std::ostringstream s;
-  s << (ignored ? (*ignored ? "ignored " : "un-ignored ") : "labelled ") << what << " " << index << " of local model "
-    << id;
+  s << (ignored ? (*ignored ? "ignored " : "un-ignored ") : "labelled ");
+  if (indices.size() == 1)
+    s << what << " " << indices.front();
+  else
+    s << indices.size() << " " << what << "s";
+  s << " of local model " << id;
   if (label) s << (ignored ? ", label " : " ") << inQuotes(*label);
   e.summary = s.str();
   e.changes.push_back(changeOf(m, [&](LocalModel& x) {
@@ -218,12 +224,19 @@ Edit flagFeature(const Map& map, int id, FeatureKind kind, int index, std::optio
       if (ignored) f.ignored = *ignored;
       if (label) f.label = *label;
     };
-    if (surface)
-      apply(x.surfaces[size_t(index)]);
-    else
-      apply(x.lines[size_t(index)]);
+    for (int index : indices) {
+      if (surface)
+        apply(x.surfaces[size_t(index)]);
+      else
+        apply(x.lines[size_t(index)]);
+    }
   }));
   return e;
+}
+
+Edit flagFeature(const Map& map, int id, FeatureKind kind, int index, std::optional<bool> ignored,
+                 std::optional<std::string> label) {
+  return flagFeatures(map, id, kind, {index}, ignored, std::move(label));
 }
 
 void applyChanges(Map* map, const std::vector<ModelChange>& changes) {
@@ -251,7 +264,16 @@ std::string utcNow() {
   return buf;
 }
 
-MapEditor::MapEditor(MapDatabase db) : db_(std::move(db)), map_(db_.load()) {}
+MapEditor::MapEditor(MapDatabase db) : db_(std::move(db)), map_(db_.load()) { refreshUndoState(); }
+
+// What undo() and redo() would find, read once per change of the log (the
+// studio asks every frame).
+void MapEditor::refreshUndoState() {
+  const auto h = db_.history();
+  auto newest_done = std::find_if(h.rbegin(), h.rend(), [](const EditRecord& r) { return !r.undone; });
+  can_undo_ = newest_done != h.rend() && newest_done->undoable;
+  can_redo_ = std::any_of(h.begin(), h.end(), [](const EditRecord& r) { return r.undone; });
+}
 
 EditRecord MapEditor::apply(Edit edit) {
   const std::string now = utcNow();
@@ -259,31 +281,22 @@ EditRecord MapEditor::apply(Edit edit) {
     if (c.after) c.after->edited_utc = now;
   EditRecord r = db_.commitEdit(edit.kind, edit.summary, edit.changes);
   applyChanges(&map_, edit.changes);
+  refreshUndoState();
   return r;
 }
 
 std::optional<EditRecord> MapEditor::undo() {
   std::vector<ModelChange> applied;
   auto r = db_.undo(&applied);
-  if (r) applyChanges(&map_, applied);
+  if (r) applyChanges(&map_, applied), refreshUndoState();
   return r;
 }
 
 std::optional<EditRecord> MapEditor::redo() {
   std::vector<ModelChange> applied;
   auto r = db_.redo(&applied);
-  if (r) applyChanges(&map_, applied);
+  if (r) applyChanges(&map_, applied), refreshUndoState();
   return r;
-}
-
-bool MapEditor::canUndo() const {
-  const auto h = db_.history();
-  return std::any_of(h.begin(), h.end(), [](const EditRecord& r) { return !r.undone; });
-}
-
-bool MapEditor::canRedo() const {
-  const auto h = db_.history();
-  return std::any_of(h.begin(), h.end(), [](const EditRecord& r) { return r.undone; });
 }
 
 }  // namespace facet::maps

@@ -43,7 +43,11 @@ Edit reposeModel(const recognition::Map& map, int id, const Eigen::Isometry3d& T
 // poses; recognition::fuseLocalModels) and removes `other`. Tags are united,
 // notes joined. The fused model keeps at most max_surfaces / max_lines.
 Edit mergeModels(const recognition::Map& map, int keep, int other, int max_surfaces, int max_lines);
-// Sets a feature's flag and/or label (nullopt: unchanged).
+// Sets the flag and/or label (nullopt: unchanged) of the features `indices`
+// of one local model, in one edit.
+Edit flagFeatures(const recognition::Map& map, int id, FeatureKind kind, const std::vector<int>& indices,
+                  std::optional<bool> ignored, std::optional<std::string> label);
+// One feature.
 Edit flagFeature(const recognition::Map& map, int id, FeatureKind kind, int index, std::optional<bool> ignored,
                  std::optional<std::string> label);
 
@@ -66,12 +70,14 @@ class MapEditor {
   EditRecord apply(Edit edit);
   std::optional<EditRecord> undo();
   std::optional<EditRecord> redo();
-  bool canUndo() const;
-  bool canRedo() const;
+  bool canUndo() const { return can_undo_; }
+  bool canRedo() const { return can_redo_; }
 
  private:
+  void refreshUndoState();
   MapDatabase db_;
   recognition::Map map_;
+  bool can_undo_ = false, can_redo_ = false;
 };
 
 }  // namespace facet::maps

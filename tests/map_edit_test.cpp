@@ -118,6 +118,12 @@ TEST(MapEdits, EachBuilderChangesOnlyWhatItSays) {
   EXPECT_TRUE(e.changes[0].after->surfaces[1].ignored);
   EXPECT_EQ(e.changes[0].after->surfaces[1].label, "person");
   EXPECT_FALSE(e.changes[0].after->surfaces[0].ignored);
+  e = maps::flagFeatures(map, 12, FeatureKind::kSurface, {0, 1}, true, std::nullopt);
+  ASSERT_EQ(e.changes.size(), 1u) << "several features of one model: one change";
+  EXPECT_TRUE(e.changes[0].after->surfaces[0].ignored && e.changes[0].after->surfaces[1].ignored);
+  EXPECT_EQ(e.summary, "ignored 2 surfaces of local model 12");
+  EXPECT_INPUT_ERROR(maps::flagFeatures(map, 12, FeatureKind::kSurface, {0, 5}, true, std::nullopt), "local model 12",
+                     "surface 5 is out of range");
   e = maps::flagFeature(map, 12, FeatureKind::kLine, 0, std::nullopt, std::string("door edge"));
   EXPECT_FALSE(e.changes[0].after->lines[0].ignored);
   EXPECT_EQ(e.changes[0].after->lines[0].label, "door edge");

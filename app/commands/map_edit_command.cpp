@@ -229,18 +229,7 @@ void addMapEditCommands(CLI::App& map) {
     c->add_option("indices", a->indices, "Feature indices (see `facet map show MAP ID --features`)")->required();
     on(c, [a, ignore](const Map& m) {
       const auto kind = a->kind == "line" ? maps::FeatureKind::kLine : maps::FeatureKind::kSurface;
-      Map work = m;
-      maps::Edit all;
-      for (int i : a->indices) {
-        maps::Edit e = maps::flagFeature(work, a->id, kind, i, ignore, std::nullopt);
-        maps::applyChanges(&work, e.changes);
-        if (all.changes.empty()) all = e;
-        else all.changes.front().after = e.changes.front().after;
-      }
-      if (a->indices.size() > 1)
-        all.summary = std::string(ignore ? "ignored " : "un-ignored ") + std::to_string(a->indices.size()) + " " +
-                      a->kind + "s of local model " + std::to_string(a->id);
-      return all;
+      return maps::flagFeatures(m, a->id, kind, a->indices, ignore, std::nullopt);
     });
   }
 

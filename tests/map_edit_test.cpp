@@ -8,6 +8,7 @@
 #include "core/recognition/model_builder.h"
 #include "maps/map_database.h"
 #include "maps/map_edit.h"
+#include "map_samples.h"
 #include "test_support.h"
 
 namespace facet {
@@ -20,24 +21,8 @@ using recognition::Map;
 using recognition::ModelLine;
 using recognition::ModelSurface;
 
-// A wall (normal -z, 3 m ahead) and a floor, as seen from a camera at the
-// origin of the model frame.
-ModelSurface wall(const Eigen::Vector3d& n, const Eigen::Vector3d& c) {
-  ModelSurface s;
-  s.n = n.normalized();
-  s.centroid_m = c;
-  s.rho_m = s.n.dot(c);
-  const Eigen::Vector3d x = s.n.unitOrthogonal();
-  s.R_model_surface.col(0) = x;
-  s.R_model_surface.col(1) = s.n.cross(x);
-  s.R_model_surface.col(2) = s.n;
-  s.cov_s1_s2_rho = Eigen::Vector3d(1e-5, 1e-5, 1e-6).asDiagonal();
-  s.extent_m = Eigen::Vector4d(-1, 1, -1, 1);
-  s.pixel_count = 20000;
-  s.area_m2 = 4;
-  return s;
-}
-
+// Three views 0.3 m apart of one wall (normal -z, 3 m ahead) and a floor;
+// each local model sees them in its own frame.
 Map twoViewMap() {
   Map map;
   map.camera = {640, 480, 525, 525, 319.5, 239.5};
@@ -51,8 +36,8 @@ Map twoViewMap() {
     m.T_model_source = {Eigen::Isometry3d::Identity()};
     // The same two planes in the map frame, so in each model frame shifted by -0.3 k in x.
     const Eigen::Vector3d shift(-0.3 * k, 0, 0);
-    m.surfaces.push_back(wall(Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 0, 3) + shift));
-    m.surfaces.push_back(wall(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1.2, 2) + shift));
+    m.surfaces.push_back(test::planeSurface(Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 0, 3) + shift));
+    m.surfaces.push_back(test::planeSurface(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1.2, 2) + shift));
     ModelLine l;
     l.p0_m = Eigen::Vector3d(-1, 1.2, 3) + shift, l.p1_m = Eigen::Vector3d(1, 1.2, 3) + shift;
     l.direction = Eigen::Vector3d::UnitX(), l.length_m = 2;

@@ -131,6 +131,24 @@ inline Map smallMap() {
   return map;
 }
 
+// A square 2 m plane segment (normal n, centroid c) with a small, plausible
+// covariance: for hand-made maps whose planes must fuse and match.
+inline ModelSurface planeSurface(const Eigen::Vector3d& n, const Eigen::Vector3d& c) {
+  ModelSurface s;
+  s.n = n.normalized();
+  s.centroid_m = c;
+  s.rho_m = s.n.dot(c);
+  const Eigen::Vector3d x = s.n.unitOrthogonal();
+  s.R_model_surface.col(0) = x;
+  s.R_model_surface.col(1) = s.n.cross(x);
+  s.R_model_surface.col(2) = s.n;
+  s.cov_s1_s2_rho = Eigen::Vector3d(1e-5, 1e-5, 1e-6).asDiagonal();
+  s.extent_m = Eigen::Vector4d(-1, 1, -1, 1);
+  s.pixel_count = 20000;
+  s.area_m2 = 4;
+  return s;
+}
+
 // ------------------------------------------------------------ comparison
 
 inline bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }

@@ -17,6 +17,7 @@
 #include "maps/map_database.h"
 #include "maps/map_json.h"
 #include "render/gl_context.h"
+#include "map_samples.h"
 #include "test_support.h"
 #include "ui/studio_app.h"
 #include "ui/studio_model.h"
@@ -31,22 +32,6 @@ using recognition::Map;
 
 // [SECTION] a small map by hand: four local models, each a wall, a floor
 // and one line, with names, tags and notes to filter on.
-recognition::ModelSurface plane(const Eigen::Vector3d& n, const Eigen::Vector3d& c) {
-  recognition::ModelSurface s;
-  s.n = n.normalized();
-  s.centroid_m = c;
-  s.rho_m = s.n.dot(c);
-  const Eigen::Vector3d x = s.n.unitOrthogonal();
-  s.R_model_surface.col(0) = x;
-  s.R_model_surface.col(1) = s.n.cross(x);
-  s.R_model_surface.col(2) = s.n;
-  s.cov_s1_s2_rho = Eigen::Vector3d(1e-5, 1e-5, 1e-6).asDiagonal();
-  s.extent_m = Eigen::Vector4d(-1, 1, -1, 1);
-  s.pixel_count = 20000;
-  s.area_m2 = 4;
-  return s;
-}
-
 Map smallMap() {
   Map map;
   map.camera = {640, 480, 525, 525, 319.5, 239.5};
@@ -60,8 +45,8 @@ Map smallMap() {
     m.source_frames = {"frame-" + std::to_string(k)};
     m.T_model_source = {Eigen::Isometry3d::Identity()};
     const Eigen::Vector3d shift(-0.3 * k, 0, 0);
-    m.surfaces.push_back(plane(Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 0, 3) + shift));
-    m.surfaces.push_back(plane(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1.2, 2) + shift));
+    m.surfaces.push_back(test::planeSurface(Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 0, 3) + shift));
+    m.surfaces.push_back(test::planeSurface(Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 1.2, 2) + shift));
     recognition::ModelLine l;
     l.p0_m = Eigen::Vector3d(-1, 1.2, 3) + shift, l.p1_m = Eigen::Vector3d(1, 1.2, 3) + shift;
     l.direction = Eigen::Vector3d::UnitX(), l.length_m = 2;

@@ -107,8 +107,10 @@ int main(int argc, char** argv) {
   }
 
   // Not fatal either: the map panel shows the message and takes another path.
-  if (!map_path.empty() && !model.map().openMap(map_path))
-    std::cerr << "facet-studio: " << model.map().lastMessage() << "\n";
+  if (!map_path.empty()) {
+    model.view().left = facet::ui::LeftPanel::Map;
+    if (!model.map().openMap(map_path)) std::cerr << "facet-studio: " << model.map().lastMessage() << "\n";
+  }
 
   try {
     const facet::ui::StudioRunResult r = facet::ui::runStudio(model, studio);

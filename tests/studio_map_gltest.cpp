@@ -311,6 +311,7 @@ TEST(StudioMapGl, MapPanelWithASelectedModelMatchesTheGolden) {
   const fs::path path = createSmallMap(dir / "small.facetmap");
   StudioModel model;
   ASSERT_TRUE(model.map().openMap(path)) << model.map().lastMessage();
+  model.view().left = LeftPanel::Map;
   ASSERT_TRUE(model.map().selectModel(5));
   StudioOptions o;
   o.backend = "egl";
@@ -353,6 +354,7 @@ TEST(StudioMapGl, SevenScenesMapBesideItsRecording) {
 
   StudioModel model;
   ASSERT_TRUE(model.openRecording(dir, ro)) << model.openError();
+  model.view().left = LeftPanel::Map;
   ASSERT_TRUE(model.map().openMap(tmp / "kitchen.facetmap")) << model.map().lastMessage();
   ASSERT_EQ(model.map().map()->models.size(), 3u);
   ASSERT_TRUE(model.map().selectModel(model.map().map()->models[1].id));

@@ -8,6 +8,8 @@ pkg_check_modules(STB IMPORTED_TARGET stb)
 add_library(facet_ui
   studio_model.cpp
   studio_map.cpp
+  studio_jobs.cpp
+  script_targets.cpp
   frame_images.cpp
   studio_app.cpp
   panels/recording_panel.cpp

@@ -22,6 +22,8 @@
 #include "ui/panels/recording_panel.h"
 #include "ui/panels/status_bar.h"
 #include "ui/panels/viewport_panel.h"
+#include "ui/panels/widgets.h"
+#include "ui/script_targets.h"
 
 namespace facet::ui {
 
@@ -84,34 +86,66 @@ void applyTheme() {
   io.Fonts->AddFontDefault();
 }
 
-// [SECTION] layout: recording panel top left, map panel below it, frame
-// images top right, 3-D view below them taking the rest, status bar at the
-// bottom. Without a map the map panel is a strip (its path field and a
-// hint), so the recording panel keeps the column; with one it gets most of
-// the column and the recording panel scrolls.
+// [SECTION] layout: the left column is a tab strip (Recording, Map,
+// Builder, Settings) over the chosen panel; the right side is a tab strip
+// (Frame, Localise) over the chosen view, and the 3-D view below takes the
+// rest; the status bar runs along the bottom. The localisation debugger
+// needs more height than the frame images, so its tile is taller.
 struct Tile {
   ImVec2 pos, size;
 };
 struct Layout {
-  Tile recording, map, frame, viewport, status;
+  Tile left_tabs, left, right_tabs, right, viewport, status;
 };
 
-Layout tileDisplay(ImVec2 display, bool map_open) {
+Layout tileDisplay(ImVec2 display, RightPanel right) {
   const float status_h = ImGui::GetTextLineHeight() + 8.f;
   const float body_h = std::max(100.f, display.y - status_h);
   const float left_w = std::min(display.x * 0.5f, std::clamp(display.x * 0.26f, 300.f, 400.f));
   const float right_w = display.x - left_w;
-  const float frame_h = std::clamp(body_h * 0.38f, 190.f, 380.f);
+  const float tabs_h = ImGui::GetFrameHeight() + 10.f;
+  const float upper_h = right == RightPanel::Localise ? std::clamp(body_h * 0.56f, 260.f, body_h - 160.f)
+                                                      : std::clamp(body_h * 0.38f, 190.f, 380.f);
   Layout l;
-  const float line_h = ImGui::GetFrameHeightWithSpacing();
-  const float map_h = map_open ? std::clamp(body_h * 0.62f, std::min(body_h * 0.5f, 240.f), body_h - 150.f)
-                               : std::min(body_h * 0.4f, ImGui::GetFrameHeight() + 3.5f * line_h);
-  l.recording = {ImVec2(0, 0), ImVec2(left_w, body_h - map_h)};
-  l.map = {ImVec2(0, body_h - map_h), ImVec2(left_w, map_h)};
-  l.frame = {ImVec2(left_w, 0), ImVec2(right_w, frame_h)};
-  l.viewport = {ImVec2(left_w, frame_h), ImVec2(right_w, body_h - frame_h)};
+  l.left_tabs = {ImVec2(0, 0), ImVec2(left_w, tabs_h)};
+  l.left = {ImVec2(0, tabs_h), ImVec2(left_w, body_h - tabs_h)};
+  l.right_tabs = {ImVec2(left_w, 0), ImVec2(right_w, tabs_h)};
+  l.right = {ImVec2(left_w, tabs_h), ImVec2(right_w, upper_h - tabs_h)};
+  l.viewport = {ImVec2(left_w, upper_h), ImVec2(right_w, body_h - upper_h)};
   l.status = {ImVec2(0, body_h), ImVec2(display.x, status_h)};
   return l;
+}
+
+// A borderless strip holding one tab bar; `labels` in enum order.
+// `*shown` is the tab that was visible in the last frame: while the model's
+// choice differs from it (a script, a shortcut or the saved layout changed
+// it), that tab is forced; otherwise the visible tab is the user's choice.
+template <class E, size_t N>
+void drawTabStrip(const char* id, const char* const (&labels)[N], E* current, int* shown) {
+  constexpr ImGuiWindowFlags flags = kTiledPanelFlags | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar;
+  const bool forced = int(*current) != *shown;
+  int visible = -1;
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 6));
+  if (ImGui::Begin(id, nullptr, flags) && ImGui::BeginTabBar("tabs")) {
+    for (size_t i = 0; i < N; ++i) {
+      const ImGuiTabItemFlags f = forced && size_t(*current) == i ? ImGuiTabItemFlags_SetSelected : 0;
+      if (beginTabItem(labels[i], nullptr, f)) {
+        visible = int(i);
+        ImGui::EndTabItem();
+      }
+    }
+    ImGui::EndTabBar();
+  }
+  ImGui::End();
+  ImGui::PopStyleVar();
+  if (!forced && visible >= 0) *current = E(visible);
+  *shown = visible;
+}
+
+// Stand-in for a panel that is not built yet.
+void drawPlaceholder(const char* title, const char* what) {
+  if (ImGui::Begin(title, nullptr, kTiledPanelFlags)) ImGui::TextWrapped("%s", what);
+  ImGui::End();
 }
 
 void placeNext(const Tile& t) {
@@ -205,6 +239,8 @@ class Session {
         io.DeltaTime = float(std::max(dt_s, 1e-4));  // ImGui asserts on a zero step
       }
       ImGui::NewFrame();
+      beginScriptTargetFrame();
+      model_.jobs().poll();
       handleShortcuts();
       drawPanels();
       ImGui::Render();
@@ -282,14 +318,35 @@ class Session {
 
   void drawPanels() {
     const ImVec2 display = ImGui::GetIO().DisplaySize;
-    const Layout layout = tileDisplay(display, model_.map().hasMap());
-    placeNext(layout.recording);
-    recording_panel_->draw(model_);
-    placeNext(layout.map);
-    map_panel_->draw(model_);
-    map_rect_ = cv::Rect(int(layout.map.pos.x), int(layout.map.pos.y), int(layout.map.size.x), int(layout.map.size.y));
-    placeNext(layout.frame);
-    frame_panel_->draw(model_);
+    StudioView& view = model_.view();
+    const Layout layout = tileDisplay(display, view.right);
+    static const char* const kLeft[] = {"Recording", "Map", "Builder", "Settings"};
+    static const char* const kRight[] = {"Frame", "Localise"};
+    placeNext(layout.left_tabs);
+    drawTabStrip("##left tabs", kLeft, &view.left, &left_shown_);
+    placeNext(layout.left);
+    switch (view.left) {
+      case LeftPanel::Recording: recording_panel_->draw(model_); break;
+      case LeftPanel::Map: map_panel_->draw(model_); break;
+      case LeftPanel::Builder:
+        drawPlaceholder("Builder", "The local model builder is not built yet.");
+        break;
+      case LeftPanel::Settings:
+        drawPlaceholder("Settings", "The settings panel is not built yet.");
+        break;
+    }
+    map_rect_ = view.left == LeftPanel::Map ? cv::Rect(int(layout.left.pos.x), int(layout.left.pos.y),
+                                                       int(layout.left.size.x), int(layout.left.size.y))
+                                            : cv::Rect();
+    placeNext(layout.right_tabs);
+    drawTabStrip("##right tabs", kRight, &view.right, &right_shown_);
+    placeNext(layout.right);
+    switch (view.right) {
+      case RightPanel::Frame: frame_panel_->draw(model_); break;
+      case RightPanel::Localise:
+        drawPlaceholder("Localise", "The localisation debugger is not built yet.");
+        break;
+    }
     placeNext(layout.viewport);
     viewport_panel_->draw(model_);
     status_.scene_draw_ms = viewport_panel_->lastSceneDrawMs();
@@ -303,6 +360,7 @@ class Session {
   GLFWwindow* window_;
   bool quit_requested_ = false;
   int burst_frames_ = 0;  // frames to draw without waiting for input
+  int left_shown_ = -1, right_shown_ = -1;  // tabs visible in the last frame (drawTabStrip)
   StatusInfo status_;
   ImGuiContextScope imgui_;
   GlfwBackendScope glfw_;

@@ -16,6 +16,7 @@
 #include "core/point_cloud.h"
 #include "core/recording.h"
 #include "render/scene_geometry.h"
+#include "ui/studio_jobs.h"
 #include "ui/studio_map.h"
 
 namespace facet::ui {
@@ -28,6 +29,17 @@ struct StudioModelOptions {
   float axes_length_m = 0.15f;
   // Playback rate when the recording's timestamps give none (frames per second).
   double default_fps = 30.0;
+};
+
+// Which panel fills the left column and which the upper right tile (the
+// tab strips of the studio); part of the model so scripts, tests and the
+// saved layout can set it.
+enum class LeftPanel { Recording, Map, Builder, Settings };
+enum class RightPanel { Frame, Localise };
+struct StudioView {
+  LeftPanel left = LeftPanel::Recording;
+  RightPanel right = RightPanel::Frame;
+  bool help_open = false;  // the help overlay (F1)
 };
 
 class StudioModel {
@@ -86,6 +98,15 @@ class StudioModel {
   StudioMap& map() { return map_; }
   const StudioMap& map() const { return map_; }
 
+  // Long work in the background (one job at a time); the studio polls it
+  // every UI frame and shows its progress with a Cancel button.
+  JobRunner& jobs() { return jobs_; }
+  const JobRunner& jobs() const { return jobs_; }
+
+  // Which panels are shown.
+  StudioView& view() { return view_; }
+  const StudioView& view() const { return view_; }
+
  private:
   void loadCurrentFrame();
 
@@ -105,6 +126,10 @@ class StudioModel {
   double playback_fps_ = 30.0;
   double play_clock_s_ = 0;  // wall time since the last playback step
   StudioMap map_;
+  StudioView view_;
+  // Last member: destroyed first, so a running job is cancelled and joined
+  // while everything it might read still exists.
+  JobRunner jobs_;
 };
 
 }  // namespace facet::ui

@@ -189,17 +189,17 @@ void FramePanel::draw(StudioModel& model) {
   ImGui::EndGroup();
 
   // Transport.
-  if (ImGui::Button("|<")) model.setFrame(0);
+  if (button("|<")) model.setFrame(0);
   ImGui::SameLine();
-  if (ImGui::Button(" < ")) model.step(-1);
+  if (button(" < ")) model.step(-1);
   ImGui::SameLine();
-  if (ImGui::Button(model.playing() ? "Pause" : "Play",
+  if (button(model.playing() ? "Pause" : "Play",
                     ImVec2(ImGui::CalcTextSize("Pause").x + 2 * style.FramePadding.x, 0)))
     model.togglePlay();
   ImGui::SameLine();
-  if (ImGui::Button(" > ")) model.step(+1);
+  if (button(" > ")) model.step(+1);
   ImGui::SameLine();
-  if (ImGui::Button(">|")) model.setFrame(long(model.frameCount()) - 1);
+  if (button(">|")) model.setFrame(long(model.frameCount()) - 1);
   ImGui::SameLine();
   int index = int(model.frameIndex());
   ImGui::SetNextItemWidth(-1);

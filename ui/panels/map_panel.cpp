@@ -15,12 +15,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A tooltip on the last item, shown also when it is disabled (a greyed-out
-// Undo should still say why).
-void tooltip(const char* text) {
-  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", text);
-}
-
 std::string joinedTags(const recognition::LocalModel& m) {
   std::string s;
   for (const std::string& t : m.tags) s += (s.empty() ? "" : ", ") + t;
@@ -86,7 +80,7 @@ void MapPanel::drawModelTable(StudioMap& map) {
     ImGui::TableSetColumnIndex(0);
     const bool selected = id == map.selectedId();
     // The id cell's selectable spans the row, so a click anywhere selects it.
-    if (ImGui::Selectable(std::to_string(id).c_str(), selected, ImGuiSelectableFlags_SpanAllColumns))
+    if (selectable(std::to_string(id).c_str(), selected, ImGuiSelectableFlags_SpanAllColumns))
       map.selectModel(selected ? -1 : id);
     if (!lm.edited_utc.empty() || !lm.notes.empty())
       if (ImGui::IsItemHovered())
@@ -136,7 +130,7 @@ void MapPanel::drawSelected(StudioMap& map) {
   ImGui::InputTextMultiline("##notes", &notes_, ImVec2(-1, ImGui::GetTextLineHeight() * 3.2f));
   const bool notes_changed = notes_ != sel->notes;
   ImGui::BeginDisabled(!notes_changed);
-  if (ImGui::Button("Save notes")) command = [&map, id, this] { map.setNotes(id, notes_); };
+  if (button("Save notes")) command = [&map, id, this] { map.setNotes(id, notes_); };
   tooltip("Store the notes in the map (undoable)");
   ImGui::EndDisabled();
 
@@ -145,7 +139,7 @@ void MapPanel::drawSelected(StudioMap& map) {
   ImGui::SameLine(label_w);
   for (const std::string& tag : sel->tags) {
     ImGui::PushID(tag.c_str());
-    if (ImGui::Button((tag + "  x").c_str())) command = [&map, id, tag] { map.removeTag(id, tag); };
+    if (button((tag + "  x").c_str())) command = [&map, id, tag] { map.removeTag(id, tag); };
     tooltip("Remove this tag (undoable)");
     ImGui::PopID();
     ImGui::SameLine();
@@ -167,7 +161,7 @@ void MapPanel::drawSelected(StudioMap& map) {
   ImGui::InputScalarN("##t", ImGuiDataType_Double, translation_m_, 3, nullptr, nullptr, "%.3f");
   tooltip("The local model's position in the map frame (metres); its rotation is kept");
   ImGui::SameLine();
-  if (ImGui::Button("Set pose")) {
+  if (button("Set pose")) {
     Eigen::Isometry3d T = sel->T_map_model;
     T.translation() = Eigen::Vector3d(translation_m_[0], translation_m_[1], translation_m_[2]);
     command = [&map, id, T] { map.repose(id, T); };
@@ -185,30 +179,30 @@ void MapPanel::drawSelected(StudioMap& map) {
   if (ImGui::BeginCombo("##merge", preview.c_str())) {
     for (const recognition::LocalModel& other : m.models) {
       if (other.id == id) continue;
-      if (ImGui::Selectable(modelLabel(other).c_str(), other.id == merge_target_id_)) merge_target_id_ = other.id;
+      if (selectable(modelLabel(other).c_str(), other.id == merge_target_id_)) merge_target_id_ = other.id;
     }
     ImGui::EndCombo();
   }
   tooltip("The local model to merge this one into");
   ImGui::SameLine();
   ImGui::BeginDisabled(target_k < 0);
-  if (ImGui::Button("Merge")) command = [&map, id, keep = merge_target_id_] { map.merge(keep, id); };
+  if (button("Merge")) command = [&map, id, keep = merge_target_id_] { map.merge(keep, id); };
   tooltip("Fuse this local model into the chosen one (in its frame) and remove this one (undoable)");
   ImGui::EndDisabled();
   ImGui::SameLine();
-  if (ImGui::Button("Delete")) ImGui::OpenPopup("Delete local model?");
+  if (button("Delete")) ImGui::OpenPopup("Delete local model?");
   tooltip("Remove this local model from the map (asks first; undoable)");
   ImGui::EndDisabled();  // read-only
 
   if (ImGui::BeginPopupModal("Delete local model?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::Text("Remove local model %d \"%s\" from the map?", id, sel->name.c_str());
     ImGui::TextColored(dimTextColor(), "Undo brings it back.");
-    if (ImGui::Button("Delete", ImVec2(100, 0))) {
+    if (button("Delete", ImVec2(100, 0))) {
       command = [&map, id] { map.remove(id); };
       ImGui::CloseCurrentPopup();
     }
     ImGui::SameLine();
-    if (ImGui::Button("Cancel", ImVec2(100, 0))) ImGui::CloseCurrentPopup();
+    if (button("Cancel", ImVec2(100, 0))) ImGui::CloseCurrentPopup();
     ImGui::SetItemDefaultFocus();
     ImGui::EndPopup();
   }
@@ -222,17 +216,17 @@ void MapPanel::drawExport(StudioMap& map) {
   ImGui::SetNextItemWidth(field_w);
   ImGui::InputText("##gltf", &gltf_path_);
   ImGui::SameLine();
-  if (ImGui::Button("Export glTF", ImVec2(button_w, 0))) map.exportGltf(gltf_path_);
+  if (button("Export glTF", ImVec2(button_w, 0))) map.exportGltf(gltf_path_);
   tooltip("Write every local model as glTF 2.0 (.gltf, or .glb for one binary file)");
   ImGui::SetNextItemWidth(field_w);
   ImGui::InputText("##json", &json_path_);
   ImGui::SameLine();
-  if (ImGui::Button("Export JSON", ImVec2(button_w, 0))) map.exportJson(json_path_);
+  if (button("Export JSON", ImVec2(button_w, 0))) map.exportJson(json_path_);
   tooltip("Write the whole map as the lossless JSON interchange form");
   ImGui::SetNextItemWidth(field_w);
   ImGui::InputText("##saveas", &save_path_);
   ImGui::SameLine();
-  if (ImGui::Button("Save as", ImVec2(button_w, 0))) map.saveAs(save_path_);
+  if (button("Save as", ImVec2(button_w, 0))) map.saveAs(save_path_);
   tooltip("Write a copy of the map (atomically) and continue editing the copy.\n"
           "Edits are saved as they are made; this is for a copy, or an editable one of a read-only map.");
 }
@@ -253,7 +247,7 @@ void MapPanel::draw(StudioModel& model) {
   bool open = ImGui::InputTextWithHint("##mappath", "/path/to/map.facetmap", &path_,
                                        ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
-  open |= ImGui::Button("Open");
+  open |= button("Open");
   tooltip("Open the map database (edits are committed to it as they are made)");
   if (open) map.openMap(path_);
 
@@ -281,12 +275,12 @@ void MapPanel::draw(StudioModel& model) {
   // Undo / redo and what the last command did, above the list so they stay
   // in view when the panel scrolls.
   ImGui::BeginDisabled(!map.canUndo());
-  if (ImGui::Button("Undo")) map.undo();
+  if (button("Undo")) map.undo();
   tooltip("Undo the last edit (Ctrl+Z); the map file follows");
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::BeginDisabled(!map.canRedo());
-  if (ImGui::Button("Redo")) map.redo();
+  if (button("Redo")) map.redo();
   tooltip("Redo the last undone edit (Ctrl+Y or Ctrl+Shift+Z)");
   ImGui::EndDisabled();
   ImGui::SameLine();

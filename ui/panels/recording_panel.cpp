@@ -108,11 +108,11 @@ void RecordingPanel::draw(StudioModel& model) {
   ImGui::SetNextItemWidth(110);
   if (ImGui::BeginCombo("##format", formats[size_t(format_index_)].c_str())) {
     for (size_t i = 0; i < formats.size(); ++i)
-      if (ImGui::Selectable(formats[i].c_str(), int(i) == format_index_)) format_index_ = int(i);
+      if (selectable(formats[i].c_str(), int(i) == format_index_)) format_index_ = int(i);
     ImGui::EndCombo();
   }
   ImGui::SameLine();
-  open |= ImGui::Button("Open", ImVec2(-1, 0));
+  open |= button("Open", ImVec2(-1, 0));
   if (open) {
     RecordingOptions o = model.requestedOptions();
     o.format = formats[size_t(format_index_)];

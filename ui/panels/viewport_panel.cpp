@@ -100,7 +100,7 @@ void ViewportPanel::draw(StudioModel& model) {
     ImGui::End();
     return;
   }
-  if (ImGui::Button("Reset view")) resetView(model);
+  if (button("Reset view")) resetView(model);
   ImGui::SameLine();
   ImGui::AlignTextToFramePadding();
   ImGui::TextColored(dimTextColor(), "Point size");

@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "ui/script_targets.h"
+
 namespace facet::ui {
 
 // Theme colours (also used to draw the 3-D view's background and overlays).
@@ -39,6 +41,40 @@ inline void errorText(const std::string& message) {
   ImGui::PushStyleColor(ImGuiCol_Text, errorColor());
   ImGui::TextWrapped("%s", message.c_str());
   ImGui::PopStyleColor();
+}
+
+// Widgets a script can click by name (ui/script_targets.h). Use these for
+// every button, checkbox, tab and selectable an operator would click.
+inline bool button(const char* label, const ImVec2& size = ImVec2(0, 0)) {
+  const bool pressed = ImGui::Button(label, size);
+  noteScriptTarget(label);
+  return pressed;
+}
+inline bool smallButton(const char* label) {
+  const bool pressed = ImGui::SmallButton(label);
+  noteScriptTarget(label);
+  return pressed;
+}
+inline bool checkbox(const char* label, bool* value) {
+  const bool changed = ImGui::Checkbox(label, value);
+  noteScriptTarget(label);
+  return changed;
+}
+inline bool selectable(const char* label, bool selected, ImGuiSelectableFlags flags = 0,
+                       const ImVec2& size = ImVec2(0, 0)) {
+  const bool pressed = ImGui::Selectable(label, selected, flags, size);
+  noteScriptTarget(label);
+  return pressed;
+}
+inline bool beginTabItem(const char* label, bool* open = nullptr, ImGuiTabItemFlags flags = 0) {
+  const bool visible = ImGui::BeginTabItem(label, open, flags);
+  noteScriptTarget(label);
+  return visible;
+}
+// A tooltip on the last item while it is hovered, also when it is disabled
+// (a greyed-out Undo should still say why).
+inline void tooltip(const char* text) {
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", text);
 }
 
 inline void sectionHeader(const char* title) {

@@ -1,0 +1,52 @@
+#include "ui/script_targets.h"
+
+#include <imgui_internal.h>
+
+namespace facet::ui {
+
+namespace {
+std::vector<ScriptTarget> g_current, g_previous;
+
+std::string visibleLabel(const char* label) {
+  std::string s(label);
+  const size_t hash = s.find("##");
+  if (hash != std::string::npos) s.erase(hash);
+  return s;
+}
+}  // namespace
+
+void noteScriptTarget(const char* label) {
+  const ImGuiWindow* window = ImGui::GetCurrentWindowRead();
+  if (!window) return;
+  std::string name = std::string(window->Name);
+  // Child windows are named "Parent/child_XXXX": targets belong to the top window.
+  const ImGuiWindow* root = window->RootWindow ? window->RootWindow : window;
+  name = root->Name;
+  name += "/" + visibleLabel(label);
+  for (const ScriptTarget& t : g_current)
+    if (t.name == name) return;
+  g_current.push_back({name, ImGui::GetItemRectMin(), ImGui::GetItemRectMax()});
+}
+
+void beginScriptTargetFrame() {
+  g_previous.swap(g_current);
+  g_current.clear();
+}
+
+const std::vector<ScriptTarget>& scriptTargets() { return g_previous; }
+
+const ScriptTarget* findScriptTarget(const std::string& name) {
+  for (const ScriptTarget& t : g_previous)
+    if (t.name == name) return &t;
+  const ScriptTarget* found = nullptr;
+  for (const ScriptTarget& t : g_previous) {
+    const size_t slash = t.name.find('/');
+    if (slash != std::string::npos && t.name.compare(slash + 1, std::string::npos, name) == 0) {
+      if (found) return nullptr;  // ambiguous: say the window
+      found = &t;
+    }
+  }
+  return found;
+}
+
+}  // namespace facet::ui

@@ -46,6 +46,31 @@ bool StudioModel::openRecording(const std::filesystem::path& path, const Recordi
   return true;
 }
 
+bool StudioModel::setParam(const std::string& name, double value, std::string* error) {
+  try {
+    if (params_.get(name) == value) return true;
+    params_.set(name, value);
+  } catch (const std::exception& e) {
+    if (error) *error = e.what();
+    return false;
+  }
+  ++params_version_;
+  return true;
+}
+
+void StudioModel::resetParams(const std::vector<std::pair<std::string, double>>& overrides) {
+  ParamSet fresh;
+  for (const auto& [name, value] : overrides) {
+    try {
+      fresh.set(name, value);
+    } catch (const std::exception&) {
+      // A value of an older registry (renamed or out of today's range): keep the default.
+    }
+  }
+  params_ = fresh;
+  ++params_version_;
+}
+
 void StudioModel::setFrame(long index) {
   if (!recording_) return;
   const long last = long(recording_->size()) - 1;

@@ -13,6 +13,7 @@
 #include <memory>
 #include <string>
 
+#include "core/params.h"
 #include "core/point_cloud.h"
 #include "core/recording.h"
 #include "render/scene_geometry.h"
@@ -98,6 +99,18 @@ class StudioModel {
   StudioMap& map() { return map_; }
   const StudioMap& map() const { return map_; }
 
+  // The parameter registry's values for this session (the settings panel
+  // edits them; the builder, the frame's feature overlay and the localiser
+  // read them). paramsVersion() changes on every change, so derived results
+  // can be recomputed.
+  const ParamSet& params() const { return params_; }
+  // Range-checked (core/params.h); refused values leave the set unchanged
+  // and return false with the reason in *error (when given).
+  bool setParam(const std::string& name, double value, std::string* error = nullptr);
+  // Back to the registry's defaults, then `overrides` (a map's build values).
+  void resetParams(const std::vector<std::pair<std::string, double>>& overrides = {});
+  uint64_t paramsVersion() const { return params_version_; }
+
   // Long work in the background (one job at a time); the studio polls it
   // every UI frame and shows its progress with a Cancel button.
   JobRunner& jobs() { return jobs_; }
@@ -127,6 +140,8 @@ class StudioModel {
   double play_clock_s_ = 0;  // wall time since the last playback step
   StudioMap map_;
   StudioView view_;
+  ParamSet params_;
+  uint64_t params_version_ = 0;
   // Last member: destroyed first, so a running job is cancelled and joined
   // while everything it might read still exists.
   JobRunner jobs_;

@@ -73,10 +73,31 @@ int main(int argc, char** argv) {
   app.add_option("--frame", start_frame, "Frame to show first (0-based)")->check(CLI::NonNegativeNumber);
   app.add_flag("--play", play, "Start playing");
   app.add_option("--map", map_path, "Map database (.facetmap) to open in the map editor panel");
+  std::string script_path;
+  app.add_option("--script", script_path,
+                 "Drive the UI with scripted input from this file (clicks on widgets by name, keys, "
+                 "waits, screenshots; see ui/studio_script.h); the studio exits when it ends. "
+                 "With --backend egl no --frames is needed");
+  bool headless = false;
+  app.add_flag("--headless", headless, "Run without a window, through EGL (same as --backend egl)");
   try {
     app.parse(argc, argv);
     if (!parseSize(size_text, &studio.width_px, &studio.height_px))
       throw CLI::ValidationError("--size", "'" + size_text + "' is not WxH (e.g. 1280x800)");
+    if (headless) studio.backend = "egl";
+    if (!script_path.empty()) {
+      studio.script_file = script_path;
+      try {
+        studio.script = facet::ui::loadScript(script_path);
+      } catch (const facet::InputError& e) {
+        std::cerr << "facet-studio: " << e.what() << "\n";
+        return facet::kExitBadInput;
+      }
+      if (studio.script.empty()) {
+        std::cerr << "facet-studio: " << script_path << ": the script has no commands\n";
+        return facet::kExitBadInput;
+      }
+    }
     studio.check();
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -114,7 +135,16 @@ int main(int argc, char** argv) {
 
   try {
     const facet::ui::StudioRunResult r = facet::ui::runStudio(model, studio);
-    if (studio.frames > 0) {
+    for (const auto& m : r.measurements)
+      std::fprintf(stderr,
+                   "facet-studio: measured %d frames: %.1f frames/s (frame time mean %.1f ms, median %.1f, "
+                   "p90 %.1f, max %.1f)\n",
+                   m.frames, m.fps(), m.mean_ms, m.median_ms, m.p90_ms, m.max_ms);
+    if (!r.script_error.empty()) {
+      std::cerr << "facet-studio: script stopped: " << r.script_error << "\n";
+      return facet::kExitBadInput;
+    }
+    if (studio.frames > 0 || !studio.script.empty()) {
       std::fprintf(stderr,
                    "facet-studio: %d frames in %.2f s (%.1f frames/s, %zu 3-D redraws) with %s (%s)%s%s\n",
                    r.frames_rendered, r.seconds, r.fps(), r.scenes_drawn, studio.backend.c_str(),

@@ -10,6 +10,7 @@ add_library(facet_ui
   studio_map.cpp
   studio_jobs.cpp
   script_targets.cpp
+  studio_script.cpp
   frame_images.cpp
   studio_app.cpp
   panels/recording_panel.cpp

@@ -22,7 +22,8 @@ void noteScriptTarget(const char* label) {
   // Child windows are named "Parent/child_XXXX": targets belong to the top window.
   const ImGuiWindow* root = window->RootWindow ? window->RootWindow : window;
   name = root->Name;
-  name += "/" + visibleLabel(label);
+  if (name.rfind("##", 0) == 0) name.erase(0, 2);  // "##left tabs" -> "left tabs"
+  name = visibleLabel(name.c_str()) + "/" + visibleLabel(label);
   for (const ScriptTarget& t : g_current)
     if (t.name == name) return;
   g_current.push_back({name, ImGui::GetItemRectMin(), ImGui::GetItemRectMax()});

@@ -34,8 +34,8 @@ void StudioOptions::check() const {
     throw std::invalid_argument("--size " + std::to_string(width_px) + "x" + std::to_string(height_px) +
                                 " is out of range (320x240 .. 8192x8192)");
   if (frames < 0) throw std::invalid_argument("--frames must be >= 0");
-  if (backend == "egl" && frames == 0)
-    throw std::invalid_argument("the egl backend has no window to close: give --frames N");
+  if (backend == "egl" && frames == 0 && script.empty())
+    throw std::invalid_argument("the egl backend has no window to close: give --frames N or --script FILE");
 }
 
 namespace {
@@ -187,6 +187,24 @@ class Session {
       : model_(model), options_(options), ctx_(ctx), window_(ctx.window()), imgui_(), glfw_(window_) {
     ImGuiIO& io = ImGui::GetIO();
     io.IniFilename = nullptr;  // the layout is computed, and runs stay reproducible
+    if (!window_) {
+      // Headless has no platform backend: the same key numbering as the GLFW
+      // backend's, so shortcuts and scripted keys work alike in both.
+      const std::pair<ImGuiKey, int> keys[] = {
+          {ImGuiKey_Tab, GLFW_KEY_TAB},          {ImGuiKey_LeftArrow, GLFW_KEY_LEFT},
+          {ImGuiKey_RightArrow, GLFW_KEY_RIGHT}, {ImGuiKey_UpArrow, GLFW_KEY_UP},
+          {ImGuiKey_DownArrow, GLFW_KEY_DOWN},   {ImGuiKey_PageUp, GLFW_KEY_PAGE_UP},
+          {ImGuiKey_PageDown, GLFW_KEY_PAGE_DOWN}, {ImGuiKey_Home, GLFW_KEY_HOME},
+          {ImGuiKey_End, GLFW_KEY_END},          {ImGuiKey_Delete, GLFW_KEY_DELETE},
+          {ImGuiKey_Backspace, GLFW_KEY_BACKSPACE}, {ImGuiKey_Space, GLFW_KEY_SPACE},
+          {ImGuiKey_Enter, GLFW_KEY_ENTER},      {ImGuiKey_Escape, GLFW_KEY_ESCAPE},
+          {ImGuiKey_A, GLFW_KEY_A},              {ImGuiKey_C, GLFW_KEY_C},
+          {ImGuiKey_V, GLFW_KEY_V},              {ImGuiKey_X, GLFW_KEY_X},
+          {ImGuiKey_Y, GLFW_KEY_Y},              {ImGuiKey_Z, GLFW_KEY_Z},
+      };
+      for (const auto& [key, code] : keys) io.KeyMap[key] = code;
+    }
+    if (!options.script.empty()) script_ = std::make_unique<ScriptRunner>(options.script, options.script_file);
     applyTheme();
     gl3_ = std::make_unique<OpenGl3BackendScope>();
     if (!window_) ui_target_ = std::make_unique<render::OffscreenTarget>(options.width_px, options.height_px);
@@ -222,7 +240,8 @@ class Session {
         waitOrPollEvents();
         close = close || glfwWindowShouldClose(window_);
       }
-      const bool last = close || (options_.frames > 0 && i + 1 >= options_.frames);
+      const bool last = close || (options_.frames > 0 && i + 1 >= options_.frames) ||
+                        (script_ && script_->finished());
       const auto now = Clock::now();
       const double dt_s = std::chrono::duration<double>(now - previous).count();
       previous = now;
@@ -238,6 +257,7 @@ class Session {
         io.DisplaySize = ImVec2(float(fb_w), float(fb_h));
         io.DeltaTime = float(std::max(dt_s, 1e-4));  // ImGui asserts on a zero step
       }
+      if (script_) script_->beforeFrame(ImGui::GetIO(), model_);
       ImGui::NewFrame();
       beginScriptTargetFrame();
       model_.jobs().poll();
@@ -255,6 +275,12 @@ class Session {
       glClearColor(bg.x, bg.y, bg.z, 1.f);
       glClear(GL_COLOR_BUFFER_BIT);
       ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+      if (script_ && !script_->screenshotRequest().empty()) {
+        const std::filesystem::path path = script_->screenshotRequest();
+        script_->screenshotTaken();
+        if (!cv::imwrite(path.string(), render::readFramebufferBgr(0, 0, fb_w, fb_h)))
+          throw InputError(path, "cannot write the screenshot PNG");
+      }
       if (last && capture) {
         // The window's back buffer is read before the swap makes it undefined.
         result.last_frame_bgr = render::readFramebufferBgr(0, 0, fb_w, fb_h);
@@ -268,12 +294,18 @@ class Session {
       // Work per frame without the idle wait: what the status bar reports.
       const double work_ms = std::chrono::duration<double, std::milli>(Clock::now() - now).count();
       status_.ui_frame_ms = status_.ui_frame_ms == 0 ? work_ms : 0.8 * status_.ui_frame_ms + 0.2 * work_ms;
+      if (script_) script_->afterFrame(work_ms);
       ++result.frames_rendered;
       if (last) break;
     }
     if (!window_) render::OffscreenTarget::unbind();
     result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     result.scenes_drawn = viewport_panel_->scenesDrawn();
+    if (script_) {
+      result.script_error = script_->error();
+      result.measurements = script_->measurements();
+      result.script_log = script_->log();
+    }
     if (!options_.screenshot.empty() && !cv::imwrite(options_.screenshot.string(), result.last_frame_bgr))
       throw InputError(options_.screenshot, "cannot write the screenshot PNG");
     return result;
@@ -285,13 +317,15 @@ class Session {
   // few frames are drawn back to back, because ImGui settles some state
   // (hover, table widths, released clicks) one frame late.
   void waitOrPollEvents() {
-    const bool may_idle = options_.frames == 0 && !model_.playing() && burst_frames_ == 0;
+    const bool may_idle = options_.frames == 0 && !script_ && !model_.playing() && burst_frames_ == 0;
     if (!may_idle) {
       glfwPollEvents();
       if (burst_frames_ > 0) --burst_frames_;
       return;
     }
-    const double timeout_s = 0.5;  // still redraw now and then (text cursor blink)
+    // Still redraw now and then (text cursor blink); 10 times a second while a
+    // background job runs, for its progress bar, without taking its CPU.
+    const double timeout_s = model_.jobs().busy() ? 0.1 : 0.5;
     const auto t0 = Clock::now();
     glfwWaitEventsTimeout(timeout_s);
     if (std::chrono::duration<double>(Clock::now() - t0).count() < timeout_s * 0.95) burst_frames_ = 3;
@@ -306,10 +340,10 @@ class Session {
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) quit_requested_ = true;
     // ImGui 1.86 names no letter keys but Ctrl shortcuts; its GLFW backend indexes
     // KeysDown by GLFW key code, which is the ASCII letter.
-    if (window_ && io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_requested_ = true;
+    if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_requested_ = true;
     // Undo and redo of map edits; only here, with no text field active, so
     // Ctrl+Z in a field still undoes typing there.
-    if (window_ && io.KeyCtrl && model_.map().hasMap()) {
+    if (io.KeyCtrl && model_.map().hasMap()) {
       const bool z = ImGui::IsKeyPressed(GLFW_KEY_Z, true), y = ImGui::IsKeyPressed(GLFW_KEY_Y, true);
       if (z && !io.KeyShift) model_.map().undo();
       if (y || (z && io.KeyShift)) model_.map().redo();
@@ -366,6 +400,7 @@ class Session {
   GlfwBackendScope glfw_;
   std::unique_ptr<OpenGl3BackendScope> gl3_;
   std::unique_ptr<render::OffscreenTarget> ui_target_;
+  std::unique_ptr<ScriptRunner> script_;
   std::unique_ptr<RecordingPanel> recording_panel_;
   std::unique_ptr<MapPanel> map_panel_;
   cv::Rect map_rect_;  // the map panel's tile in the last frame

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "ui/studio_model.h"
+#include "ui/studio_script.h"
 
 namespace facet::ui {
 
@@ -25,6 +26,10 @@ struct StudioOptions {
   int frames = 0;                    // run this many UI frames, then return; 0 = until closed
   std::filesystem::path screenshot;  // after the last frame, the whole UI as a PNG ("" = none)
   bool capture_last_frame = false;   // keep the last frame's image in the result (tests)
+  // Scripted input (ui/studio_script.h), run from the first frame; the studio
+  // ends when the script ends (or after `frames`, whichever comes first).
+  std::vector<ScriptCommand> script;
+  std::filesystem::path script_file;  // for messages
 
   // Throws std::invalid_argument saying what is wrong (size, frames, egl without frames).
   void check() const;
@@ -38,6 +43,11 @@ struct StudioRunResult {
   cv::Rect viewport_rect_px;   // where the 3-D view's image was in that frame
   cv::Rect map_panel_rect_px;  // the map panel's tile in that frame (display units; pixels headless)
   std::string gl_description;  // GL version / renderer
+  // The script's outcome: "" or why it stopped (the line and the reason),
+  // its `measure` sections, and what ran.
+  std::string script_error;
+  std::vector<FrameTimeStats> measurements;
+  std::vector<std::string> script_log;
   double fps() const { return seconds > 0 ? frames_rendered / seconds : 0; }
 };
 

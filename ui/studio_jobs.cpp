@@ -76,6 +76,7 @@ bool JobRunner::poll() {
   const double seconds = nowSeconds() - started_s_;
   char took[32];
   std::snprintf(took, sizeof took, " (%.1f s)", seconds);
+  last_cancelled_ = cancelled_;
   if (cancelled_) {
     failed_ = true;
     message_ = title_ + ": cancelled" + took;

@@ -75,7 +75,8 @@ class JobRunner {
   const JobProgress* progress() const { return busy() ? progress_.get() : nullptr; }
   // "built map: 15 local models (12.3 s)", "cancelled", or the error.
   const std::string& lastMessage() const { return message_; }
-  bool lastFailed() const { return failed_; }
+  bool lastFailed() const { return failed_; }  // also true when cancelled
+  bool lastCancelled() const { return last_cancelled_; }
   // Counts ended jobs, so views can notice a new outcome.
   uint64_t finishedCount() const { return finished_; }
 
@@ -84,7 +85,7 @@ class JobRunner {
   std::shared_ptr<JobProgress> progress_;
   std::atomic<bool> done_{false};
   std::string title_, message_, error_;
-  bool failed_ = false, cancelled_ = false;
+  bool failed_ = false, cancelled_ = false, last_cancelled_ = false;
   Finish finish_;
   double started_s_ = 0;
   uint64_t finished_ = 0;

@@ -210,7 +210,7 @@ void MapPanel::drawSelected(StudioMap& map) {
 }
 
 void MapPanel::drawExport(StudioMap& map) {
-  if (!ImGui::CollapsingHeader("Export and save", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  if (!collapsingHeader("Export and save", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const float button_w = ImGui::CalcTextSize("Export glTF").x + 2 * ImGui::GetStyle().FramePadding.x;
   const float field_w = ImGui::GetContentRegionAvail().x - button_w - ImGui::GetStyle().ItemSpacing.x;
   ImGui::SetNextItemWidth(field_w);

@@ -71,6 +71,11 @@ inline bool beginTabItem(const char* label, bool* open = nullptr, ImGuiTabItemFl
   noteScriptTarget(label);
   return visible;
 }
+inline bool collapsingHeader(const char* label, ImGuiTreeNodeFlags flags = 0) {
+  const bool open = ImGui::CollapsingHeader(label, flags);
+  noteScriptTarget(label);
+  return open;
+}
 // A tooltip on the last item while it is hovered, also when it is disabled
 // (a greyed-out Undo should still say why).
 inline void tooltip(const char* text) {

@@ -1,0 +1,402 @@
+#include "ui/studio_script.h"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>  // key codes only: the studio's key map uses GLFW's numbering
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "ui/script_targets.h"
+
+namespace facet::ui {
+
+namespace {
+
+double nowSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Verb -> {min args, max args}.
+const std::map<std::string, std::pair<int, int>>& verbs() {
+  static const std::map<std::string, std::pair<int, int>> v = {
+      {"open-recording", {1, 2}}, {"open-map", {1, 1}}, {"frame", {1, 1}},      {"tab", {1, 1}},
+      {"click", {1, 1}},          {"double-click", {1, 1}}, {"click-at", {2, 2}}, {"drag", {4, 6}},
+      {"wheel", {3, 3}},          {"key", {1, 3}},      {"type", {1, 1}},       {"wait", {1, 1}},
+      {"wait-jobs", {0, 1}},      {"screenshot", {1, 1}}, {"measure", {1, 1}},  {"quit", {0, 0}},
+  };
+  return v;
+}
+
+// GLFW key codes by script name.
+int keyCode(const std::string& name) {
+  static const std::map<std::string, int> keys = {
+      {"Left", GLFW_KEY_LEFT},       {"Right", GLFW_KEY_RIGHT},         {"Up", GLFW_KEY_UP},
+      {"Down", GLFW_KEY_DOWN},       {"Space", GLFW_KEY_SPACE},         {"Enter", GLFW_KEY_ENTER},
+      {"Escape", GLFW_KEY_ESCAPE},   {"Tab", GLFW_KEY_TAB},             {"PageUp", GLFW_KEY_PAGE_UP},
+      {"PageDown", GLFW_KEY_PAGE_DOWN}, {"Home", GLFW_KEY_HOME},        {"End", GLFW_KEY_END},
+      {"Delete", GLFW_KEY_DELETE},   {"Backspace", GLFW_KEY_BACKSPACE}, {"F1", GLFW_KEY_F1},
+      {"LeftBracket", GLFW_KEY_LEFT_BRACKET}, {"RightBracket", GLFW_KEY_RIGHT_BRACKET},
+  };
+  const auto it = keys.find(name);
+  if (it != keys.end()) return it->second;
+  if (name.size() == 1 && std::isalpha(static_cast<unsigned char>(name[0])))
+    return std::toupper(static_cast<unsigned char>(name[0]));  // GLFW_KEY_A == 'A'
+  return -1;
+}
+
+bool parseNumber(const std::string& s, double* out) {
+  std::istringstream in(s);
+  in >> *out;
+  return !in.fail() && in.peek() == EOF && std::isfinite(*out);
+}
+
+// Splits a line into words; "..." groups, \" inside quotes is a quote.
+bool splitWords(const std::string& line, std::vector<std::string>* words, std::string* error) {
+  size_t i = 0;
+  while (i < line.size()) {
+    if (std::isspace(static_cast<unsigned char>(line[i]))) {
+      ++i;
+      continue;
+    }
+    std::string word;
+    if (line[i] == '"') {
+      ++i;
+      bool closed = false;
+      while (i < line.size()) {
+        if (line[i] == '\\' && i + 1 < line.size() && line[i + 1] == '"') {
+          word += '"';
+          i += 2;
+        } else if (line[i] == '"') {
+          closed = true;
+          ++i;
+          break;
+        } else {
+          word += line[i++];
+        }
+      }
+      if (!closed) {
+        *error = "unterminated quote";
+        return false;
+      }
+    } else {
+      while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) word += line[i++];
+    }
+    words->push_back(word);
+  }
+  return true;
+}
+
+const char* const kTabs[] = {"Recording", "Map", "Builder", "Settings", "Frame", "Localise"};
+
+}  // namespace
+
+std::vector<ScriptCommand> parseScript(const std::string& text, const std::filesystem::path& file) {
+  std::vector<ScriptCommand> out;
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  auto bad = [&](const std::string& why) {
+    throw InputError(file, "line " + std::to_string(number) + ": " + why);
+  };
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::vector<std::string> words;
+    std::string error;
+    if (!splitWords(line, &words, &error)) bad(error);
+    ScriptCommand c;
+    c.line = number;
+    c.verb = words[0];
+    c.args.assign(words.begin() + 1, words.end());
+    const auto v = verbs().find(c.verb);
+    if (v == verbs().end()) {
+      std::string known;
+      for (const auto& [name, counts] : verbs()) known += (known.empty() ? "" : ", ") + name;
+      bad("unknown command '" + c.verb + "' (known: " + known + ")");
+    }
+    const int n = int(c.args.size());
+    if (n < v->second.first || n > v->second.second)
+      bad("'" + c.verb + "' takes " +
+          (v->second.first == v->second.second ? std::to_string(v->second.first)
+                                               : std::to_string(v->second.first) + " to " +
+                                                     std::to_string(v->second.second)) +
+          " argument(s), got " + std::to_string(n));
+    // Numbers are checked now, so a typo fails before anything runs.
+    auto numbers = [&](size_t from, size_t to) {
+      for (size_t k = from; k < std::min(to, c.args.size()); ++k) {
+        double x;
+        if (!parseNumber(c.args[k], &x)) bad("'" + c.args[k] + "' is not a number");
+      }
+    };
+    if (c.verb == "frame" || c.verb == "wait" || c.verb == "wait-jobs") numbers(0, 1);
+    if (c.verb == "click-at" || c.verb == "wheel") numbers(0, 3);
+    if (c.verb == "drag") {
+      numbers(0, 4);
+      for (size_t k = 4; k < c.args.size(); ++k) {
+        double x;
+        if (c.args[k] != "right" && !parseNumber(c.args[k], &x))
+          bad("drag: '" + c.args[k] + "' is neither a frame count nor 'right'");
+      }
+    }
+    if (c.verb == "key") {
+      if (keyCode(c.args[0]) < 0) bad("unknown key '" + c.args[0] + "'");
+      for (size_t k = 1; k < c.args.size(); ++k)
+        if (c.args[k] != "ctrl" && c.args[k] != "shift") bad("key: '" + c.args[k] + "' is not ctrl or shift");
+    }
+    if (c.verb == "tab" && std::find(std::begin(kTabs), std::end(kTabs), c.args[0]) == std::end(kTabs))
+      bad("unknown tab '" + c.args[0] + "' (Recording, Map, Builder, Settings, Frame, Localise)");
+    if (c.verb == "measure" && c.args[0] != "begin" && c.args[0] != "end")
+      bad("measure takes 'begin' or 'end'");
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::vector<ScriptCommand> loadScript(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file, "cannot open the script");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseScript(ss.str(), file);
+}
+
+ScriptRunner::ScriptRunner(std::vector<ScriptCommand> commands, std::filesystem::path file)
+    : commands_(std::move(commands)), file_(std::move(file)) {
+  done_ = commands_.empty();
+}
+
+void ScriptRunner::fail(const std::string& message) {
+  const ScriptCommand& c = commands_[std::min(next_, commands_.size() - 1)];
+  error_ = file_.string() + ": line " + std::to_string(c.line) + " (" + c.verb + "): " + message;
+  done_ = true;
+}
+
+void ScriptRunner::beforeFrame(ImGuiIO& io, StudioModel& model) {
+  // A key is held for exactly one frame: ImGui sees one press.
+  if (pending_key_ >= 0) {
+    io.KeysDown[pending_key_] = false;
+    io.KeyCtrl = io.KeyShift = false;
+    pending_key_ = -1;
+  }
+  if (!done_) {
+    while (!done_ && next_ < commands_.size()) {
+      if (!step(io, model)) break;  // the command needs more frames
+      ++next_;
+      phase_ = 0;
+      if (wait_frames_ > 0 || !screenshot_.empty()) break;  // consumed this frame
+    }
+    if (next_ >= commands_.size()) done_ = true;
+  }
+  // The scripted pointer replaces the real one (under Xvfb there is none).
+  if (mouse_.x >= 0) io.MousePos = mouse_;
+  for (int b = 0; b < 3; ++b) io.MouseDown[b] = mouse_down_[b];
+}
+
+void ScriptRunner::afterFrame(double frame_ms) {
+  if (measuring_) frame_ms_.push_back(frame_ms);
+}
+
+ImVec2 ScriptRunner::targetCentre(const std::string& name) {
+  const ScriptTarget* t = findScriptTarget(name);
+  return t ? t->center() : ImVec2(-1, -1);
+}
+
+// One command's work for this frame. Returns true when the command is done
+// (the next one may start in the same frame unless this one consumed it by
+// setting wait_frames_); false to be called again next frame.
+bool ScriptRunner::step(ImGuiIO& io, StudioModel& model) {
+  if (wait_frames_ > 0) {
+    --wait_frames_;
+    return false;
+  }
+  const ScriptCommand& c = commands_[next_];
+  auto num = [&](size_t k) { return std::stod(c.args[k]); };
+  if (phase_ == 0) log_.push_back(std::to_string(c.line) + " " + c.verb + (c.args.empty() ? "" : " " + c.args[0]));
+
+  if (c.verb == "open-recording") {
+    RecordingOptions options;
+    if (c.args.size() > 1) options.calibration_file = c.args[1];
+    if (!model.openRecording(c.args[0], options)) fail(model.openError());
+    wait_frames_ = 2;
+    return true;
+  }
+  if (c.verb == "open-map") {
+    if (!model.map().openMap(c.args[0])) fail(model.map().lastMessage());
+    wait_frames_ = 2;
+    return true;
+  }
+  if (c.verb == "frame") {
+    if (!model.hasRecording()) fail("no recording is open");
+    model.setFrame(long(num(0)));
+    wait_frames_ = 1;
+    return true;
+  }
+  if (c.verb == "tab") {
+    const std::string& t = c.args[0];
+    const int i = int(std::find(std::begin(kTabs), std::end(kTabs), t) - std::begin(kTabs));
+    if (i < 4)
+      model.view().left = LeftPanel(i);
+    else
+      model.view().right = RightPanel(i - 4);
+    wait_frames_ = 2;  // the tab bar selects it one frame later
+    return true;
+  }
+  if (c.verb == "click" || c.verb == "double-click" || c.verb == "click-at") {
+    if (phase_ == 0) {
+      ImVec2 at;
+      if (c.verb == "click-at") {
+        at = ImVec2(float(num(0)), float(num(1)));
+      } else {
+        at = targetCentre(c.args[0]);
+        if (at.x < 0) {
+          // The widget may appear a frame or two later (a tab just switched).
+          if (++retries_ < 10) return false;
+          std::string near;
+          int shown = 0;
+          for (const ScriptTarget& t : scriptTargets()) {
+            if (shown++ == 40) {
+              near += ", ...";
+              break;
+            }
+            near += (near.empty() ? "" : ", ") + t.name;
+          }
+          retries_ = 0;
+          fail("no widget \"" + c.args[0] + "\" on screen (or its label is ambiguous; on screen: " + near + ")");
+          return true;
+        }
+      }
+      retries_ = 0;
+      mouse_ = at;
+      phase_ = 1;
+      return false;  // hover first: ImGui needs the pointer over the item before the press
+    }
+    const int presses = c.verb == "double-click" ? 2 : 1;
+    if (phase_ <= 2 * presses) {
+      mouse_down_[0] = (phase_ % 2) == 1;
+      ++phase_;
+      return false;
+    }
+    wait_frames_ = 1;  // let the click take effect before the next command looks
+    return true;
+  }
+  if (c.verb == "drag") {
+    int frames = 10;
+    int button = 0;
+    for (size_t k = 4; k < c.args.size(); ++k) {
+      if (c.args[k] == "right")
+        button = 1;
+      else
+        frames = std::max(1, int(num(k)));
+    }
+    const ImVec2 a(float(num(0)), float(num(1))), b(float(num(2)), float(num(3)));
+    if (phase_ == 0) {
+      mouse_ = a;
+      ++phase_;
+      return false;
+    }
+    if (phase_ == 1) {
+      mouse_down_[button] = true;
+      ++phase_;
+      return false;
+    }
+    if (phase_ < 2 + frames) {
+      const float t = float(phase_ - 1) / float(frames);
+      mouse_ = ImVec2(a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
+      ++phase_;
+      return false;
+    }
+    mouse_down_[button] = false;
+    wait_frames_ = 1;
+    return true;
+  }
+  if (c.verb == "wheel") {
+    if (phase_ == 0) {
+      mouse_ = ImVec2(float(num(0)), float(num(1)));
+      ++phase_;
+      return false;
+    }
+    io.MouseWheel += float(num(2));
+    wait_frames_ = 1;
+    return true;
+  }
+  if (c.verb == "key") {
+    pending_key_ = keyCode(c.args[0]);
+    io.KeysDown[pending_key_] = true;
+    for (size_t k = 1; k < c.args.size(); ++k) {
+      if (c.args[k] == "ctrl") io.KeyCtrl = true;
+      if (c.args[k] == "shift") io.KeyShift = true;
+    }
+    wait_frames_ = 1;
+    return true;
+  }
+  if (c.verb == "type") {
+    io.AddInputCharactersUTF8(c.args[0].c_str());
+    wait_frames_ = 1;
+    return true;
+  }
+  if (c.verb == "wait") {
+    wait_frames_ = std::max(0, int(num(0)));
+    return true;
+  }
+  if (c.verb == "wait-jobs") {
+    const double timeout_s = c.args.empty() ? 600.0 : num(0);
+    if (phase_ == 0) {
+      wait_started_s_ = nowSeconds();
+      phase_ = 1;
+    }
+    if (model.jobs().busy()) {
+      if (nowSeconds() - wait_started_s_ > timeout_s) {
+        fail("\"" + model.jobs().title() + "\" still running after " + (c.args.empty() ? "600" : c.args[0]) + " s");
+        return true;
+      }
+      return false;
+    }
+    wait_started_s_ = 0;
+    if (model.jobs().finishedCount() > 0 && model.jobs().lastFailed() && !model.jobs().lastCancelled())
+      fail(model.jobs().lastMessage());
+    wait_frames_ = 1;
+    return true;
+  }
+  if (c.verb == "screenshot") {
+    screenshot_ = c.args[0];
+    return true;
+  }
+  if (c.verb == "measure") {
+    if (c.args[0] == "begin") {
+      frame_ms_.clear();
+      measuring_ = true;
+    } else {
+      measuring_ = false;
+      FrameTimeStats s;
+      s.frames = int(frame_ms_.size());
+      if (s.frames > 0) {
+        std::vector<double> v = frame_ms_;
+        std::sort(v.begin(), v.end());
+        double sum = 0;
+        for (double x : v) sum += x;
+        s.mean_ms = sum / double(v.size());
+        s.median_ms = v[v.size() / 2];
+        s.p90_ms = v[std::min(v.size() - 1, size_t(double(v.size()) * 0.9))];
+        s.max_ms = v.back();
+      }
+      measurements_.push_back(s);
+    }
+    return true;
+  }
+  if (c.verb == "quit") {
+    next_ = commands_.size();
+    done_ = true;
+    return true;
+  }
+  fail("unhandled command");
+  return true;
+}
+
+}  // namespace facet::ui

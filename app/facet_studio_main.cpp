@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "render/gl_context.h"
 #include "ui/studio_app.h"
+#include "ui/studio_layout_file.h"
 #include "ui/studio_model.h"
 
 namespace {
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
   facet::ui::StudioOptions studio;
   long start_frame = 0;
   bool play = false;
+  bool size_given = false;
 
   std::string formats = "auto";
   for (const auto& f : facet::recordingFormats()) formats += ", " + f;
@@ -78,6 +80,12 @@ int main(int argc, char** argv) {
                  "Drive the UI with scripted input from this file (clicks on widgets by name, keys, "
                  "waits, screenshots; see ui/studio_script.h); the studio exits when it ends. "
                  "With --backend egl no --frames is needed");
+  std::string layout_path;
+  bool no_layout = false;
+  app.add_option("--layout", layout_path,
+                 "Layout file (window size, open tabs) read at start and written at exit; default "
+                 "$XDG_CONFIG_HOME/facet/studio-layout.ini or ~/.config/facet/studio-layout.ini, window backend only");
+  app.add_flag("--no-layout", no_layout, "Neither read nor write the saved layout (reproducible runs)");
   bool headless = false;
   app.add_flag("--headless", headless, "Run without a window, through EGL (same as --backend egl)");
   try {
@@ -99,6 +107,7 @@ int main(int argc, char** argv) {
       }
     }
     studio.check();
+    size_given = app.count("--size") > 0;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
@@ -112,6 +121,20 @@ int main(int argc, char** argv) {
   }
 
   facet::ui::StudioModel model;
+
+  // The saved layout: by default only for the window (headless runs and
+  // scripts stay reproducible); the command line wins over it.
+  const bool use_layout = !no_layout && (studio.backend == "window" || !layout_path.empty());
+  const std::filesystem::path layout_file = layout_path.empty() ? facet::ui::defaultLayoutPath() : std::filesystem::path(layout_path);
+  facet::ui::StudioLayout layout;
+  if (use_layout) {
+    std::string warning;
+    if (!facet::ui::loadLayout(layout_file, &layout, &warning)) std::cerr << "facet-studio: " << warning << "\n";
+    if (!size_given) studio.width_px = layout.width_px, studio.height_px = layout.height_px;
+    model.view().left = layout.left;
+    model.view().right = layout.right;
+    model.view().help_open = !layout.help_seen && studio.script.empty();
+  }
   if (!recording_path.empty()) {
     if (!calibration_path.empty()) rec_options.calibration_file = calibration_path;
     if (!model.openRecording(recording_path, rec_options)) {
@@ -135,6 +158,15 @@ int main(int argc, char** argv) {
 
   try {
     const facet::ui::StudioRunResult r = facet::ui::runStudio(model, studio);
+    if (use_layout) {
+      if (r.window_width_px > 0) layout.width_px = r.window_width_px, layout.height_px = r.window_height_px;
+      layout.left = model.view().left;
+      layout.right = model.view().right;
+      layout.help_seen = true;
+      std::string error;
+      if (!facet::ui::saveLayout(layout_file, layout, &error))
+        std::cerr << "facet-studio: the layout was not saved: " << error << "\n";
+    }
     for (const auto& m : r.measurements)
       std::fprintf(stderr,
                    "facet-studio: measured %d frames: %.1f frames/s (frame time mean %.1f ms, median %.1f, "

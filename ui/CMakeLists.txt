@@ -11,6 +11,7 @@ add_library(facet_ui
   studio_jobs.cpp
   script_targets.cpp
   studio_script.cpp
+  studio_layout_file.cpp
   frame_images.cpp
   studio_app.cpp
   panels/recording_panel.cpp
@@ -18,6 +19,7 @@ add_library(facet_ui
   panels/viewport_panel.cpp
   panels/status_bar.cpp
   panels/map_panel.cpp
+  panels/help_overlay.cpp
 )
 # Debian's libimgui.a holds the GLFW and OpenGL3 backends and needs libstb
 # (stb_truetype, stb_rect_pack) to link.

@@ -18,6 +18,7 @@
 #include "render/gl_context.h"
 #include "render/offscreen_target.h"
 #include "ui/panels/frame_panel.h"
+#include "ui/panels/help_overlay.h"
 #include "ui/panels/map_panel.h"
 #include "ui/panels/recording_panel.h"
 #include "ui/panels/status_bar.h"
@@ -299,6 +300,7 @@ class Session {
       if (last) break;
     }
     if (!window_) render::OffscreenTarget::unbind();
+    if (window_) glfwGetWindowSize(window_, &result.window_width_px, &result.window_height_px);
     result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     result.scenes_drawn = viewport_panel_->scenesDrawn();
     if (script_) {
@@ -337,7 +339,14 @@ class Session {
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) model_.step(-1);
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) model_.step(+1);
     if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Space), false)) model_.togglePlay();
-    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) quit_requested_ = true;
+    if (ImGui::IsKeyPressed(GLFW_KEY_F1, false)) model_.view().help_open = !model_.view().help_open;
+    // Esc closes the help first; only without it does Esc quit.
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) {
+      if (model_.view().help_open)
+        model_.view().help_open = false;
+      else
+        quit_requested_ = true;
+    }
     // ImGui 1.86 names no letter keys but Ctrl shortcuts; its GLFW backend indexes
     // KeysDown by GLFW key code, which is the ASCII letter.
     if (io.KeyCtrl && ImGui::IsKeyPressed(GLFW_KEY_Q, false)) quit_requested_ = true;
@@ -386,6 +395,7 @@ class Session {
     status_.scene_draw_ms = viewport_panel_->lastSceneDrawMs();
     placeNext(layout.status);
     drawStatusBar(model_, status_);
+    drawHelpOverlay(model_);
   }
 
   StudioModel& model_;

@@ -45,6 +45,7 @@ struct StudioRunResult {
   std::string gl_description;  // GL version / renderer
   // The script's outcome: "" or why it stopped (the line and the reason),
   // its `measure` sections, and what ran.
+  int window_width_px = 0, window_height_px = 0;  // the window's size when it closed (window backend)
   std::string script_error;
   std::vector<FrameTimeStats> measurements;
   std::vector<std::string> script_log;

@@ -16,6 +16,8 @@ struct StatusInfo {
 };
 
 // Draws a borderless bar window; the caller sets its position and size.
-void drawStatusBar(const StudioModel& model, const StatusInfo& info);
+// Shows the running background job's progress with Cancel (else the last
+// job's outcome), and the help button.
+void drawStatusBar(StudioModel& model, const StatusInfo& info);
 
 }  // namespace facet::ui

@@ -362,7 +362,7 @@ TEST(StudioBinary, WindowUnderXvfb) {
   TempDir tmp;
   const fs::path png = tmp / "window.png";
   const int code = runShell("xvfb-run -a -s '-screen 0 1280x800x24' " + quoted(kStudio) + " " + quoted(dir) +
-                            " --backend window --frames 10 --frame 50 --screenshot " + quoted(png) +
+                            " --backend window --no-layout --frames 10 --frame 50 --screenshot " + quoted(png) +
                             " >/dev/null 2>" + quoted(tmp / "err.txt"));
   ASSERT_EQ(code, 0) << readAll(tmp / "err.txt");
   const cv::Mat shot = cv::imread(png.string(), cv::IMREAD_COLOR);

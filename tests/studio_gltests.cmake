@@ -7,7 +7,7 @@
 # Included from tests/gltests.cmake (needs FACET_BUILD_GUI).
 add_executable(studio_gltest ${CMAKE_CURRENT_LIST_DIR}/studio_gltest.cpp
                              ${CMAKE_CURRENT_LIST_DIR}/studio_map_gltest.cpp
-                             ${CMAKE_CURRENT_LIST_DIR}/studio_script_test.cpp)
+                             ${CMAKE_CURRENT_LIST_DIR}/studio_script_gltest.cpp)
 target_link_libraries(studio_gltest PRIVATE facet_ui GTest::gtest_main)
 target_include_directories(studio_gltest PRIVATE ${CMAKE_CURRENT_LIST_DIR})
 target_compile_definitions(studio_gltest PRIVATE

@@ -17,9 +17,11 @@
 #include "core/error.h"
 #include "render/gl_context.h"
 #include "render/offscreen_target.h"
+#include "ui/panels/builder_panel.h"
 #include "ui/panels/frame_panel.h"
 #include "ui/panels/map_panel.h"
 #include "ui/panels/recording_panel.h"
+#include "ui/panels/settings_panel.h"
 #include "ui/panels/status_bar.h"
 #include "ui/panels/viewport_panel.h"
 #include "ui/panels/widgets.h"
@@ -192,6 +194,8 @@ class Session {
     if (!window_) ui_target_ = std::make_unique<render::OffscreenTarget>(options.width_px, options.height_px);
     recording_panel_ = std::make_unique<RecordingPanel>();
     map_panel_ = std::make_unique<MapPanel>();
+    builder_panel_ = std::make_unique<BuilderPanel>();
+    settings_panel_ = std::make_unique<SettingsPanel>();
     frame_panel_ = std::make_unique<FramePanel>();
     viewport_panel_ = std::make_unique<ViewportPanel>();
     status_.backend = ctx.backend();
@@ -241,6 +245,7 @@ class Session {
       ImGui::NewFrame();
       beginScriptTargetFrame();
       model_.jobs().poll();
+      model_.sync();
       handleShortcuts();
       drawPanels();
       ImGui::Render();
@@ -328,12 +333,8 @@ class Session {
     switch (view.left) {
       case LeftPanel::Recording: recording_panel_->draw(model_); break;
       case LeftPanel::Map: map_panel_->draw(model_); break;
-      case LeftPanel::Builder:
-        drawPlaceholder("Builder", "The local model builder is not built yet.");
-        break;
-      case LeftPanel::Settings:
-        drawPlaceholder("Settings", "The settings panel is not built yet.");
-        break;
+      case LeftPanel::Builder: builder_panel_->draw(model_); break;
+      case LeftPanel::Settings: settings_panel_->draw(model_); break;
     }
     map_rect_ = view.left == LeftPanel::Map ? cv::Rect(int(layout.left.pos.x), int(layout.left.pos.y),
                                                        int(layout.left.size.x), int(layout.left.size.y))
@@ -368,6 +369,8 @@ class Session {
   std::unique_ptr<render::OffscreenTarget> ui_target_;
   std::unique_ptr<RecordingPanel> recording_panel_;
   std::unique_ptr<MapPanel> map_panel_;
+  std::unique_ptr<BuilderPanel> builder_panel_;
+  std::unique_ptr<SettingsPanel> settings_panel_;
   cv::Rect map_rect_;  // the map panel's tile in the last frame
   std::unique_ptr<FramePanel> frame_panel_;
   std::unique_ptr<ViewportPanel> viewport_panel_;

@@ -94,6 +94,7 @@ bool StudioMap::openMap(const fs::path& path) {
     return fail("could not open: " + describe(e, false) + (editor_ ? " (the previous map stays open)" : ""));
   }
   selected_id_ = -1;
+  ++opened_version_;
   afterMapChange();
   const size_t n = editor_->map().models.size();
   succeed("opened " + path.filename().string() + ": " + std::to_string(n) + " local model" + (n == 1 ? "" : "s") +
@@ -106,6 +107,7 @@ void StudioMap::closeMap() {
   editor_.reset();
   selected_id_ = -1;
   ++version_;
+  ++opened_version_;
   succeed("closed the map");
 }
 
@@ -271,9 +273,54 @@ bool StudioMap::saveAs(const fs::path& path) {
   } catch (const std::exception& e) {
     return fail(describe(e, false));
   }
+  ++opened_version_;
   afterMapChange();
   requested_path_ = path;
   succeed("saved as " + path.string() + " (now editing it)");
+  return true;
+}
+
+bool StudioMap::addModel(recognition::LocalModel model) {
+  const bool ok = edit([&](const recognition::Map& m) { return maps::addModel(m, std::move(model)); });
+  // The new model is the last one (maps::addModel appends it).
+  if (ok && !editor_->map().models.empty()) selected_id_ = editor_->map().models.back().id;
+  return ok;
+}
+
+bool StudioMap::setFeatureIgnored(int id, maps::FeatureKind kind, const std::vector<int>& indices, bool ignored) {
+  return edit([&](const recognition::Map& m) {
+    return maps::flagFeatures(m, id, kind, indices, ignored, std::nullopt);
+  });
+}
+
+bool StudioMap::setFeatureLabel(int id, maps::FeatureKind kind, int index, const std::string& label) {
+  return edit([&](const recognition::Map& m) {
+    return maps::flagFeature(m, id, kind, index, std::nullopt, label);
+  });
+}
+
+bool StudioMap::createMap(const fs::path& path, const recognition::Map& map, bool replace) {
+  if (path.empty()) return fail("no path given for the new map");
+  if (editor_ && samePath(path, editor_->database().path()))
+    return fail("that is the open map: choose another path for the new one");
+  std::error_code ec;
+  if (!replace && fs::exists(path, ec))
+    return fail(path.string() + " exists: choose another path or allow replacing it");
+  try {
+    maps::saveMapDatabase(map, path);
+    auto opened = std::make_unique<maps::MapEditor>(maps::MapDatabase::open(path));
+    editor_ = std::move(opened);
+  } catch (const InputError& e) {
+    return fail(describe(e, true) + (editor_ ? " (the previous map stays open)" : ""));
+  } catch (const std::exception& e) {
+    return fail(describe(e, false) + (editor_ ? " (the previous map stays open)" : ""));
+  }
+  requested_path_ = path;
+  selected_id_ = -1;
+  ++opened_version_;
+  afterMapChange();
+  const size_t n = editor_->map().models.size();
+  succeed("created " + path.filename().string() + ": " + std::to_string(n) + " local model" + (n == 1 ? "" : "s"));
   return true;
 }
 

@@ -47,6 +47,15 @@ class StudioMap {
   bool removeTag(int id, const std::string& tag);
   bool undo();
   bool redo();
+  // Adds a local model built by the builder (it gets a new id, largest + 1,
+  // and becomes the selection); its camera must be the map's (the caller
+  // checks: a LocalModel does not carry one).
+  bool addModel(recognition::LocalModel model);
+  // The operator's flags of features of local model `id`: an ignored
+  // surface or line takes no part in recognition; a label is free text.
+  // One undoable edit each.
+  bool setFeatureIgnored(int id, maps::FeatureKind kind, const std::vector<int>& indices, bool ignored);
+  bool setFeatureLabel(int id, maps::FeatureKind kind, int index, const std::string& label);
 
   // Writes the current map elsewhere (atomically: PATH.tmp renamed into
   // place); the open map is unchanged. saveAs then continues on the copy,
@@ -54,6 +63,11 @@ class StudioMap {
   bool exportGltf(const std::filesystem::path& path);
   bool exportJson(const std::filesystem::path& path);
   bool saveAs(const std::filesystem::path& path);
+  // Writes `map` as a new map database at `path` (atomically: PATH.tmp
+  // renamed into place) and opens it. An existing file is refused unless
+  // `replace`; the open map itself never is. On failure the previous map
+  // stays open.
+  bool createMap(const std::filesystem::path& path, const recognition::Map& map, bool replace = false);
 
   // --- queries ------------------------------------------------------------
   bool hasMap() const { return editor_ != nullptr; }
@@ -75,6 +89,10 @@ class StudioMap {
   // Changes whenever map() changes (open, edit, undo, redo), so a panel can
   // refill its edit fields only then.
   uint64_t version() const { return version_; }
+  // Changes only when another map database is opened (open, save as,
+  // create, close), not on edits: the studio applies a newly opened map's
+  // build parameters then (StudioModel::sync).
+  uint64_t openedVersion() const { return opened_version_; }
 
  private:
   template <class BuildEdit>
@@ -89,6 +107,7 @@ class StudioMap {
   bool failed_ = false;
   int selected_id_ = -1;
   uint64_t version_ = 0;
+  uint64_t opened_version_ = 0;
 };
 
 }  // namespace facet::ui

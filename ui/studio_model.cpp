@@ -55,7 +55,17 @@ bool StudioModel::setParam(const std::string& name, double value, std::string* e
     return false;
   }
   ++params_version_;
+  params_origin_.clear();
   return true;
+}
+
+void StudioModel::sync() {
+  if (map_.openedVersion() == synced_map_opened_) return;
+  synced_map_opened_ = map_.openedVersion();
+  const recognition::Map* m = map_.map();
+  if (!m) return;  // closing a map keeps the values in use
+  resetParams(m->params);
+  params_origin_ = "the values of map " + map_.path().filename().string();
 }
 
 void StudioModel::resetParams(const std::vector<std::pair<std::string, double>>& overrides) {
@@ -69,6 +79,7 @@ void StudioModel::resetParams(const std::vector<std::pair<std::string, double>>&
   }
   params_ = fresh;
   ++params_version_;
+  params_origin_ = overrides.empty() ? "defaults" : "the given values";
 }
 
 void StudioModel::setFrame(long index) {

@@ -67,6 +67,8 @@ class StudioModel {
   // --- queries ------------------------------------------------------------
   bool hasRecording() const { return recording_ != nullptr; }
   const Recording* recording() const { return recording_.get(); }
+  // The same, for a background job that must outlive a change of recording.
+  std::shared_ptr<const Recording> sharedRecording() const { return recording_; }
   size_t frameCount() const { return recording_ ? recording_->size() : 0; }
   // The last open failure ("" after a successful open).
   const std::string& openError() const { return open_error_; }
@@ -110,6 +112,14 @@ class StudioModel {
   // Back to the registry's defaults, then `overrides` (a map's build values).
   void resetParams(const std::vector<std::pair<std::string, double>>& overrides = {});
   uint64_t paramsVersion() const { return params_version_; }
+  // Once per UI frame (and by scripts and tests after opening a map): when
+  // another map was opened since the last call, the parameters become the
+  // map's build values, so queries and new local models are processed the
+  // way the map was built. Edits of the open map do not reset them.
+  void sync();
+  // Where the parameter values came from, for the settings panel:
+  // "defaults", "the values of map kitchen.facetmap"; "" after an edit.
+  const std::string& paramsOrigin() const { return params_origin_; }
 
   // Long work in the background (one job at a time); the studio polls it
   // every UI frame and shows its progress with a Cancel button.
@@ -124,7 +134,9 @@ class StudioModel {
   void loadCurrentFrame();
 
   StudioModelOptions options_;
-  std::unique_ptr<Recording> recording_;
+  // Shared with builder jobs, which keep reading it on their thread while
+  // the operator may open another recording.
+  std::shared_ptr<const Recording> recording_;
   std::unique_ptr<BackProjector> back_projector_;
   std::string open_error_, frame_error_;
   std::filesystem::path requested_path_;
@@ -142,6 +154,8 @@ class StudioModel {
   StudioView view_;
   ParamSet params_;
   uint64_t params_version_ = 0;
+  uint64_t synced_map_opened_ = 0;  // map().openedVersion() when sync() last looked
+  std::string params_origin_ = "defaults";
   // Last member: destroyed first, so a running job is cancelled and joined
   // while everything it might read still exists.
   JobRunner jobs_;

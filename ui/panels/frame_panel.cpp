@@ -119,15 +119,53 @@ void FramePanel::draw(StudioModel& model) {
   const float info_w = std::max(min_info_w, avail.x - 2 * (img_w + style.ItemSpacing.x));
   const ImVec2 img_size(img_w, img_h);
 
-  // Colour.
+  // Colour, or the frame's features on it.
   ImGui::BeginGroup();
-  if (has_color_) {
+  if (show_features_) {
+    overlay_.update(model);
+    if (overlay_.version() != overlay_uploaded_) {
+      overlay_uploaded_ = overlay_.version();
+      if (!overlay_.image().empty()) {
+        if (!overlay_tex_) overlay_tex_ = std::make_unique<render::Texture2D>();
+        overlay_tex_->upload(overlay_.image());
+      }
+    }
+  }
+  if (show_features_ && !overlay_.image().empty() && overlay_tex_) {
+    int u, v;
+    if (imageWithHover(overlay_tex_.get(), img_size, overlay_tex_->width(), overlay_tex_->height(), &u, &v)) {
+      const cv::Mat& labels = overlay_.features().planes.labels;
+      const int s = labels.empty() ? -1 : labels.at<int>(std::min(v, labels.rows - 1), std::min(u, labels.cols - 1));
+      if (s >= 0) {
+        const features::PlaneSegment& seg = overlay_.features().planes.segments[size_t(s)];
+        ImGui::SetTooltip("segment %d\n%d pixels, %.2f m\xc2\xb2\nnormal (%.2f, %.2f, %.2f)", s, seg.pixel_count,
+                          seg.area_m2, seg.n_camera.x(), seg.n_camera.y(), seg.n_camera.z());
+      } else {
+        ImGui::SetTooltip("no plane segment here");
+      }
+    }
+  } else if (show_features_) {
+    placeholder(img_size, overlay_.error().empty() ? "no features" : overlay_.error().c_str());
+  } else if (has_color_) {
     int u, v;
     imageWithHover(color_tex_.get(), img_size, color_tex_->width(), color_tex_->height(), &u, &v);
   } else {
     placeholder(img_size, f ? "no colour image" : "frame not readable");
   }
-  ImGui::TextColored(dimTextColor(), "colour");
+  ImGui::PushStyleVar(ImGuiStyleVar_FramePadding, ImVec2(style.FramePadding.x, 0));
+  checkbox("Features", &show_features_);
+  ImGui::PopStyleVar();
+  tooltip("Show the frame's plane segments (tinted) and 3-D lines on the colour image, extracted with the "
+          "Settings panel's values (recomputed when they change)");
+  ImGui::SameLine();
+  if (show_features_ && overlay_.error().empty()) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%d segments, %d lines, %.0f ms", overlay_.segmentCount(), overlay_.lineCount(),
+                  overlay_.extractMs());
+    ImGui::TextColored(dimTextColor(), "%s", b);
+  } else {
+    ImGui::TextColored(dimTextColor(), "colour");
+  }
   ImGui::EndGroup();
   ImGui::SameLine();
 

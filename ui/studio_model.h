@@ -41,6 +41,7 @@ struct StudioView {
   LeftPanel left = LeftPanel::Recording;
   RightPanel right = RightPanel::Frame;
   bool help_open = false;  // the help overlay (F1)
+  bool frame_features = false;  // the frame panel shows the features on the colour image
 };
 
 class StudioModel {

@@ -40,8 +40,8 @@ void BuilderPanel::draw(StudioModel& model) {
   drawSources(model);
   drawJob(model);
   drawAddModel(model);
-  drawBuildMap(model);
   drawFeatures(model);
+  drawBuildMap(model);
   ImGui::End();
 }
 
@@ -115,7 +115,7 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
 
   const float add_w = ImGui::CalcTextSize("Add frames").x + 2 * ImGui::GetStyle().FramePadding.x;
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - add_w - ImGui::GetStyle().ItemSpacing.x);
-  ImGui::InputTextWithHint("##framelist", "frames at one viewpoint: 700,702 or 700-704", &frame_list_);
+  ImGui::InputTextWithHint("##framelist", "frames: 700,702 or 700-704", &frame_list_);
   ImGui::SameLine();
   if (button("Add frames")) builder_.addFrameList(model, frame_list_, notes_);
   tooltip("Fuse the listed frames (one viewpoint, several viewing angles; they need poses) into one local model, "
@@ -124,19 +124,19 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   ImGui::AlignTextToFramePadding();
   ImGui::TextColored(dimTextColor(), "current \xc2\xb1");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 4.5f);
-  ImGui::InputInt("##k", &around_k_);
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 2.5f);
+  ImGui::InputInt("##k", &around_k_, 0, 0);
   around_k_ = std::clamp(around_k_, 0, 16);
   tooltip("How many frames on each side of the current one");
   ImGui::SameLine();
-  ImGui::TextColored(dimTextColor(), "step");
+  ImGui::TextColored(dimTextColor(), "by");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 4.5f);
-  ImGui::InputInt("##step", &around_step_);
+  ImGui::SetNextItemWidth(ImGui::GetFontSize() * 2.5f);
+  ImGui::InputInt("##step", &around_step_, 0, 0);
   around_step_ = std::clamp(around_step_, 1, 60);
   tooltip("Frames between the fused views");
   ImGui::SameLine();
-  if (button("Add")) {
+  if (button("Add around")) {
     builder_.addFrames(model,
                        StudioBuilder::framesAround(model.frameIndex(), around_k_, around_step_, model.frameCount()),
                        notes_);
@@ -160,7 +160,7 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
 
 void BuilderPanel::drawBuildMap(StudioModel& model) {
   if (!ImGui::CollapsingHeader("Build a map from this recording")) return;
-  const float label_w = ImGui::CalcTextSize("Keyframe turn").x + 16.f;
+  const float label_w = ImGui::CalcTextSize("Keyframe move").x + 16.f;
   static const char* const kSelections[] = {"auto", "keyframes", "every", "list"};
   static const char* const kSelectionHelp[] = {
       "keyframes when every frame has a pose, else every N frames", "a new keyframe after the motion below",
@@ -272,7 +272,9 @@ void BuilderPanel::drawFeatures(StudioModel& model) {
       const maps::FeatureKind fk = kind == 0 ? maps::FeatureKind::kSurface : maps::FeatureKind::kLine;
       const ImGuiTableFlags tf = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_SizingFixedFit |
                                  ImGuiTableFlags_BordersInnerV;
-      const float rows_h = std::max(ImGui::GetFrameHeightWithSpacing() * 6, ImGui::GetContentRegionAvail().y - 4.f);
+      // Up to 10 rows, then it scrolls; the map build form stays below.
+      const float row_h = ImGui::GetFrameHeight() + 2 * ImGui::GetStyle().CellPadding.y;
+      const float rows_h = row_h * float(std::min<size_t>(n + 1, 10)) + 4.f;
       if (ImGui::BeginTable("##features", 4, tf, ImVec2(0, rows_h))) {
         ImGui::TableSetupScrollFreeze(0, 1);
         ImGui::TableSetupColumn("ignore", ImGuiTableColumnFlags_WidthFixed);
@@ -307,7 +309,7 @@ void BuilderPanel::drawFeatures(StudioModel& model) {
           else
             ImGui::TextUnformatted(b);
           ImGui::TableSetColumnIndex(2);
-          std::snprintf(b, sizeof b, "%+.2f %+.2f %+.2f", dir.x(), dir.y(), dir.z());
+          std::snprintf(b, sizeof b, "%+.1f %+.1f %+.1f", dir.x(), dir.y(), dir.z());
           ImGui::TextColored(dimTextColor(), "%s", b);
           ImGui::TableSetColumnIndex(3);
           ImGui::SetNextItemWidth(-1);

@@ -120,6 +120,7 @@ void FramePanel::draw(StudioModel& model) {
   const ImVec2 img_size(img_w, img_h);
 
   // Colour, or the frame's features on it.
+  bool& show_features_ = model.view().frame_features;
   ImGui::BeginGroup();
   if (show_features_) {
     overlay_.update(model);

@@ -2,7 +2,7 @@
 // depth (TURBO, 0.5-5 m, no reading = black) side by side, what is known
 // about the frame (name, timestamp, valid depth, ground-truth pose), and the
 // transport: first / previous / play / next / last and a frame slider.
-// The "Features" toggle under the colour image shows the frame's plane
+// The "Features" toggle under the colour image (StudioView::frame_features) shows the frame's plane
 // segments and lines on it instead (FeatureOverlay, recomputed when the
 // frame or the settings change), with their counts and extraction time.
 // Owns the GL textures of the two images: destroy it before the context.
@@ -22,8 +22,6 @@ class FramePanel {
   FramePanel();
   ~FramePanel();
   void draw(StudioModel& model);
-  // The features toggle (scripts and tests may set it).
-  void setShowFeatures(bool on) { show_features_ = on; }
   const FeatureOverlay& overlay() const { return overlay_; }
 
  private:
@@ -32,7 +30,6 @@ class FramePanel {
   DepthColormap colormap_;
   std::unique_ptr<render::Texture2D> color_tex_, depth_tex_, legend_tex_, overlay_tex_;
   FeatureOverlay overlay_;
-  bool show_features_ = false;
   uint64_t overlay_uploaded_ = ~uint64_t(0);
   uint64_t uploaded_version_ = ~uint64_t(0);
   bool has_color_ = false, has_depth_ = false;

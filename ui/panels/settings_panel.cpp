@@ -128,10 +128,13 @@ void SettingsPanel::drawGroup(StudioModel& model, const std::string& group) {
   std::function<void()> command;  // applied after the table, so the rows drawn stay consistent
   ImGui::PushID(group.c_str());
   if (ImGui::BeginTable("##params", 4, ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_RowBg)) {
-    ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch, 1.2f);
-    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch, 1.0f);
+    // The value column fits a number; the name takes the rest (its full
+    // name and description are in the tooltip when it is cut).
+    const float pad = 2 * ImGui::GetStyle().FramePadding.x;
+    ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch);
+    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("0.000000").x + pad);
     ImGui::TableSetupColumn("unit", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("sigmas").x);
-    ImGui::TableSetupColumn("reset", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("reset").x + 8.f);
+    ImGui::TableSetupColumn("reset", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("reset").x + pad);
     for (const ParamSpec* spec : specs) {
       const std::string& name = spec->name;
       const double current = model.params().get(name);

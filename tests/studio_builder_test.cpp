@@ -446,6 +446,12 @@ TEST(StudioBuilderGl, SevenScenesBuildInProgressBesideTheFeatureOverlay) {
   model.setFrame(300);
   StudioBuilder builder;
   ASSERT_TRUE(builder.createEmptyMap(model, tmp / "kitchen.facetmap")) << builder.lastMessage();
+  ModelAnnotations notes;
+  notes.name = "Worktop";
+  ASSERT_TRUE(builder.addCurrentFrame(model, notes)) << builder.lastMessage();
+  model.jobs().wait();
+  ASSERT_EQ(model.map().map()->models.size(), 1u) << model.jobs().lastMessage();
+  ASSERT_TRUE(model.map().setFeatureIgnored(model.map().selectedId(), maps::FeatureKind::kSurface, {2}, true));
   model.view().left = LeftPanel::Builder;
   model.view().frame_features = true;
   MapBuildForm form;

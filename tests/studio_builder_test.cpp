@@ -213,7 +213,9 @@ TEST(StudioBuilder, OpeningAMapAppliesItsBuildParameters) {
   ASSERT_TRUE(model.setParam("lines.max_lines", 12));
   const uint64_t v0 = model.paramsVersion();
   ASSERT_TRUE(model.map().createMap(tmp / "hand.facetmap", handMap())) << model.map().lastMessage();
+  EXPECT_FALSE(StudioBuilder::paramsUnlikeMap(model).empty()) << "planes.min_pixels differs before the sync";
   model.sync();
+  EXPECT_TRUE(StudioBuilder::paramsUnlikeMap(model).empty());
   EXPECT_GT(model.paramsVersion(), v0);
   EXPECT_EQ(model.params().get("planes.min_pixels"), 900);
   EXPECT_EQ(model.params().get("lines.max_lines"), paramSpec("lines.max_lines").default_value);
@@ -221,6 +223,13 @@ TEST(StudioBuilder, OpeningAMapAppliesItsBuildParameters) {
   // Edits of the open map do not reset the operator's changes.
   ASSERT_TRUE(model.setParam("planes.min_pixels", 1200));
   ASSERT_TRUE(model.map().rename(4, "Front door"));
+  model.sync();
+  EXPECT_EQ(model.params().get("planes.min_pixels"), 1200);
+  EXPECT_EQ(StudioBuilder::paramsUnlikeMap(model), (std::vector<std::string>{"planes.min_pixels"}));
+  // A map that stored no build values keeps the session's.
+  Map bare = handMap();
+  bare.params.clear();
+  ASSERT_TRUE(model.map().createMap(tmp / "bare.facetmap", bare)) << model.map().lastMessage();
   model.sync();
   EXPECT_EQ(model.params().get("planes.min_pixels"), 1200);
 }

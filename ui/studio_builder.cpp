@@ -82,6 +82,23 @@ std::string StudioBuilder::cannotAddReason(const StudioModel& model) {
   return "";
 }
 
+std::vector<std::string> StudioBuilder::paramsUnlikeMap(const StudioModel& model) {
+  std::vector<std::string> names;
+  const recognition::Map* map = model.map().map();
+  if (!map) return names;
+  ParamSet built;
+  for (const auto& [name, value] : map->params) {
+    try {
+      built.set(name, value);
+    } catch (const std::exception&) {
+      // A parameter of another version: compared at its default.
+    }
+  }
+  for (const auto& entry : mapBuildParams(model.params()))
+    if (built.get(entry.first) != entry.second) names.push_back(entry.first);
+  return names;
+}
+
 bool StudioBuilder::parseFrameList(const std::string& text, size_t frame_count, std::vector<int>* frames,
                                    std::string* error) {
   std::vector<int> out;

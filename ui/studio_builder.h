@@ -70,6 +70,10 @@ class StudioBuilder {
   // Why frames of the open recording cannot be added to the open map now
   // ("" when they can): no recording, no map, read-only, another camera.
   static std::string cannotAddReason(const StudioModel& model);
+  // The session's parameters that differ from the open map's build values
+  // (names; empty without a map or when they agree): a new local model
+  // would be processed unlike the map's others.
+  static std::vector<std::string> paramsUnlikeMap(const StudioModel& model);
   const std::string& lastMessage() const { return message_; }
   bool lastFailed() const { return failed_; }
 

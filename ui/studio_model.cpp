@@ -63,7 +63,9 @@ void StudioModel::sync() {
   if (map_.openedVersion() == synced_map_opened_) return;
   synced_map_opened_ = map_.openedVersion();
   const recognition::Map* m = map_.map();
-  if (!m) return;  // closing a map keeps the values in use
+  // Closing a map, or one that stored no build values (made by hand, or by
+  // an older Facet), keeps the values in use.
+  if (!m || m->params.empty()) return;
   resetParams(m->params);
   params_origin_ = "the values of map " + map_.path().filename().string();
 }

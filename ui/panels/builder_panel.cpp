@@ -100,6 +100,17 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   const std::string why = StudioBuilder::cannotAddReason(model);
   const bool busy = model.jobs().busy();
   if (!why.empty()) errorText(why);
+  if (why.empty()) {
+    const std::vector<std::string> unlike = StudioBuilder::paramsUnlikeMap(model);
+    if (!unlike.empty()) {
+      std::string names;
+      for (const std::string& n : unlike) names += (names.empty() ? "" : "\n") + n;
+      ImGui::TextColored(accentColor(), "%zu setting%s differ from the map's build values", unlike.size(),
+                         unlike.size() == 1 ? "" : "s");
+      tooltip(("New local models are processed with the Settings panel's values; these differ from the ones the "
+               "map was built with (Settings: Use the map's values):\n" + names).c_str());
+    }
+  }
   const float label_w = ImGui::CalcTextSize("Notes").x + 16.f;
   fieldLabel("Name", label_w);
   ImGui::InputTextWithHint("##name", "the frame's name", &notes_.name);
@@ -110,14 +121,19 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
 
   ImGui::BeginDisabled(!why.empty() || busy);
   const std::string this_frame = "Add this frame (" + std::to_string(model.frameIndex()) + ")###addthis";
-  if (button(this_frame.c_str())) builder_.addCurrentFrame(model, notes_);
+  // The name and notes belong to one model: cleared once it is on its way
+  // (tags are often shared by the next ones, so they stay).
+  auto started = [this](bool ok) {
+    if (ok) notes_.name.clear(), notes_.notes.clear();
+  };
+  if (button(this_frame.c_str())) started(builder_.addCurrentFrame(model, notes_));
   tooltip("Make the current frame a local model of the map, with the name, tags and notes above (undoable)");
 
   const float add_w = ImGui::CalcTextSize("Add frames").x + 2 * ImGui::GetStyle().FramePadding.x;
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - add_w - ImGui::GetStyle().ItemSpacing.x);
   ImGui::InputTextWithHint("##framelist", "frames: 700,702 or 700-704", &frame_list_);
   ImGui::SameLine();
-  if (button("Add frames")) builder_.addFrameList(model, frame_list_, notes_);
+  if (button("Add frames")) started(builder_.addFrameList(model, frame_list_, notes_));
   tooltip("Fuse the listed frames (one viewpoint, several viewing angles; they need poses) into one local model, "
           "in the first frame's camera frame");
 
@@ -137,9 +153,8 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   tooltip("Frames between the fused views");
   ImGui::SameLine();
   if (button("Add around")) {
-    builder_.addFrames(model,
-                       StudioBuilder::framesAround(model.frameIndex(), around_k_, around_step_, model.frameCount()),
-                       notes_);
+    started(builder_.addFrames(
+        model, StudioBuilder::framesAround(model.frameIndex(), around_k_, around_step_, model.frameCount()), notes_));
   }
   tooltip("Fuse the current frame and its neighbours (current +- k x step) into one local model");
   ImGui::EndDisabled();

@@ -350,6 +350,8 @@ TEST_F(StudioBuilderKitchen, ABuildRunsToTheEndAndOpensTheMap) {
   ASSERT_FALSE(model_.jobs().lastFailed()) << model_.jobs().lastMessage();
   EXPECT_EQ(total, 3u);
   EXPECT_GE(max_done, 2u);  // the last step may end between two looks
+  EXPECT_NE(model_.jobs().lastMessage().find("3 local models from 3 frames"), std::string::npos)
+      << model_.jobs().lastMessage();
   EXPECT_EQ(model_.map().path(), form.out_path);
   ASSERT_EQ(model_.map().map()->models.size(), 3u);
   const Map on_disk = maps::loadMapDatabase(form.out_path);

@@ -38,8 +38,8 @@ RecordingOptions kitchenOptions() {
   return ro;
 }
 
-#define SKIP_WITHOUT_KITCHEN()                                                                          \
-  if (!fs::is_directory(kitchenDir()))                                                                  \
+#define SKIP_WITHOUT_KITCHEN()         \
+  if (!fs::is_directory(kitchenDir())) \
   GTEST_SKIP() << "no shared data at " << kitchenDir() << " (set FACET_DATA_DIR to run this test)"
 
 // A hand-made map: two local models with two surfaces and one line each.
@@ -103,7 +103,8 @@ TEST_F(StudioBuilderKitchen, AddsTheCurrentFrameWithItsAnnotationsAndUndoes) {
   EXPECT_FALSE(m.thumbnail_jpeg.empty()) << "map extras (thumbnail, outlines) were not built";
   const auto& T = model_.recording()->info(700).T_world_camera;
   ASSERT_TRUE(T);
-  EXPECT_LT((m.T_map_model.translation() - T->translation()).norm(), 1e-9) << "the model sits at the frame's pose";
+  EXPECT_LT((m.T_map_model.translation() - T->translation()).norm(), 1e-9)
+      << "the model sits at the frame's pose";
   EXPECT_EQ(model_.map().selectedId(), m.id) << "the new model becomes the selection";
   // In the file, and undoable.
   EXPECT_EQ(maps::loadMapDatabase(model_.map().path()).models.size(), 1u);
@@ -286,7 +287,8 @@ TEST(StudioBuilder, TheFeatureOverlayFollowsTheFrameAndTheParameters) {
   EXPECT_FALSE(overlay.update(model)) << "nothing changed: no recomputation";
   // A plane parameter: far fewer segments when they need 30x the pixels.
   const double min_px = model.params().get("planes.min_pixels");
-  ASSERT_TRUE(model.setParam("planes.min_pixels", std::min(paramSpec("planes.min_pixels").max_value, min_px * 30)));
+  ASSERT_TRUE(
+      model.setParam("planes.min_pixels", std::min(paramSpec("planes.min_pixels").max_value, min_px * 30)));
   ASSERT_TRUE(overlay.update(model));
   EXPECT_LT(overlay.segmentCount(), segments);
   model.setFrame(301);
@@ -342,7 +344,8 @@ TEST_F(StudioBuilderKitchen, ABuildRunsToTheEndAndOpensTheMap) {
   ASSERT_TRUE(builder_.buildMap(model_, form)) << builder_.lastMessage();
   size_t max_done = 0, total = 0;
   while (model_.jobs().busy()) {
-    if (const JobProgress* p = model_.jobs().progress()) max_done = std::max(max_done, p->done()), total = p->total();
+    if (const JobProgress* p = model_.jobs().progress())
+      max_done = std::max(max_done, p->done()), total = p->total();
     if (model_.jobs().poll()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
@@ -462,7 +465,8 @@ TEST(StudioBuilderGl, SevenScenesBuildInProgressBesideTheFeatureOverlay) {
   ASSERT_TRUE(builder.addCurrentFrame(model, notes)) << builder.lastMessage();
   model.jobs().wait();
   ASSERT_EQ(model.map().map()->models.size(), 1u) << model.jobs().lastMessage();
-  ASSERT_TRUE(model.map().setFeatureIgnored(model.map().selectedId(), maps::FeatureKind::kSurface, {2}, true));
+  ASSERT_TRUE(
+      model.map().setFeatureIgnored(model.map().selectedId(), maps::FeatureKind::kSurface, {2}, true));
   model.view().left = LeftPanel::Builder;
   model.view().frame_features = true;
   MapBuildForm form;

@@ -74,7 +74,8 @@ std::string StudioBuilder::cannotAddReason(const StudioModel& model) {
   if (!model.hasRecording()) return "no recording is open (Recording panel)";
   const recognition::Map* map = model.map().map();
   if (!map) return "no map is open: open one (Map panel) or create an empty one below";
-  if (model.map().readOnly()) return "the open map is read-only (Save as in the Map panel writes an editable copy)";
+  if (model.map().readOnly())
+    return "the open map is read-only (Save as in the Map panel writes an editable copy)";
   const PinholeIntrinsics& rec_K = model.recording()->calibration().depth;
   if (rec_K != map->camera)
     return "the recording's camera (" + cameraText(rec_K) + ") is not the map's (" + cameraText(map->camera) +
@@ -170,7 +171,8 @@ bool StudioBuilder::addCurrentFrame(StudioModel& model, const ModelAnnotations& 
   return addFrames(model, {int(model.frameIndex())}, notes);
 }
 
-bool StudioBuilder::addFrames(StudioModel& model, const std::vector<int>& frames, const ModelAnnotations& notes) {
+bool StudioBuilder::addFrames(StudioModel& model, const std::vector<int>& frames,
+                              const ModelAnnotations& notes) {
   const std::string why = cannotAddReason(model);
   if (!why.empty()) return fail("cannot add: " + why);
   if (model.jobs().busy()) return fail("wait for '" + model.jobs().title() + "' to finish (or cancel it)");
@@ -179,16 +181,19 @@ bool StudioBuilder::addFrames(StudioModel& model, const std::vector<int>& frames
   const recognition::Map& map = *model.map().map();
   for (int f : frames)
     if (f < 0 || size_t(f) >= rec->size())
-      return fail("frame " + std::to_string(f) + " is out of range (0-" + std::to_string(rec->size() - 1) + ")");
+      return fail("frame " + std::to_string(f) + " is out of range (0-" + std::to_string(rec->size() - 1) +
+                  ")");
   for (int f : frames) {
     if (rec->info(size_t(f)).T_world_camera) continue;
     if (frames.size() > 1)
-      return fail("frame " + std::to_string(f) + " has no pose: fusing several frames into one local model needs their poses");
+      return fail("frame " + std::to_string(f) +
+                  " has no pose: fusing several frames into one local model needs their poses");
     if (map.poses_known && !map.models.empty())
-      return fail("frame " + std::to_string(f) + " has no pose, and the map's local models are placed by their poses");
+      return fail("frame " + std::to_string(f) +
+                  " has no pose, and the map's local models are placed by their poses");
   }
-  const recognition::FrameProcessorOptions processing =
-      recognition::frameProcessorOptionsFromParams(model.params(), map.descriptor.empty() ? "none" : map.descriptor);
+  const recognition::FrameProcessorOptions processing = recognition::frameProcessorOptionsFromParams(
+      model.params(), map.descriptor.empty() ? "none" : map.descriptor);
   const Eigen::Vector3d gravity_world = mapGravity(map);
   const fs::path map_path = model.map().path();
   const PinholeIntrinsics camera = map.camera;
@@ -202,7 +207,8 @@ bool StudioBuilder::addFrames(StudioModel& model, const std::vector<int>& frames
     if (progress.cancelled()) throw JobCancelled{};
     if (!notes.name.empty()) built->name = notes.name;
     for (const std::string& tag : splitTags(notes.tags))
-      if (std::find(built->tags.begin(), built->tags.end(), tag) == built->tags.end()) built->tags.push_back(tag);
+      if (std::find(built->tags.begin(), built->tags.end(), tag) == built->tags.end())
+        built->tags.push_back(tag);
     if (!notes.notes.empty()) built->notes = notes.notes;
     return [m, built, map_path, camera, n = frames.size()]() -> std::string {
       // The operator may have opened another map while the frames were processed.
@@ -211,8 +217,8 @@ bool StudioBuilder::addFrames(StudioModel& model, const std::vector<int>& frames
         throw std::runtime_error("the map changed while the frames were processed: nothing was added");
       const size_t surfaces = built->surfaces.size(), lines = built->lines.size();
       if (!m->map().addModel(*built)) throw std::runtime_error(m->map().lastMessage());
-      return "added local model " + std::to_string(m->map().selectedId()) + " from " + plural(n, "frame") + " (" +
-             plural(surfaces, "surface") + ", " + plural(lines, "line") + ")";
+      return "added local model " + std::to_string(m->map().selectedId()) + " from " + plural(n, "frame") +
+             " (" + plural(surfaces, "surface") + ", " + plural(lines, "line") + ")";
     };
   });
   if (!started) return fail(model.jobs().lastMessage());
@@ -247,7 +253,8 @@ bool StudioBuilder::buildMap(StudioModel& model, const MapBuildForm& form) {
   std::error_code ec;
   if (!form.replace && fs::exists(form.out_path, ec))
     return fail(form.out_path.string() + " exists: choose another path or allow replacing it");
-  if (model.map().hasMap() && fs::weakly_canonical(form.out_path, ec) == fs::weakly_canonical(model.map().path(), ec))
+  if (model.map().hasMap() &&
+      fs::weakly_canonical(form.out_path, ec) == fs::weakly_canonical(model.map().path(), ec))
     return fail("that is the open map: choose another path for the new one");
   const std::shared_ptr<const Recording> rec = model.sharedRecording();
   recognition::MapBuildOptions mo;
@@ -261,7 +268,8 @@ bool StudioBuilder::buildMap(StudioModel& model, const MapBuildForm& form) {
   mo.threads = std::max(1, form.threads);
   if (form.selection == "list") {
     std::string error;
-    if (!parseFrameList(form.frame_list, rec->size(), &mo.frames, &error)) return fail("frame list: " + error);
+    if (!parseFrameList(form.frame_list, rec->size(), &mo.frames, &error))
+      return fail("frame list: " + error);
   }
   // Said now rather than after a minute of work: the selection is cheap.
   size_t frame_total = 0;
@@ -286,11 +294,12 @@ bool StudioBuilder::buildMap(StudioModel& model, const MapBuildForm& form) {
     progress.setStage("frame 0 of " + std::to_string(frame_total));
     // Throwing from the progress callback stops buildMap early: parallelFor
     // stops handing out frames and rethrows once its threads have stopped.
-    auto map = std::make_shared<recognition::Map>(recognition::buildMap(*rec, processing, mo, [&](size_t done, size_t total) {
-      progress.set(done, total);
-      progress.setStage("frame " + std::to_string(done) + " of " + std::to_string(total));
-      if (progress.cancelled()) throw JobCancelled{};
-    }));
+    auto map = std::make_shared<recognition::Map>(
+        recognition::buildMap(*rec, processing, mo, [&](size_t done, size_t total) {
+          progress.set(done, total);
+          progress.setStage("frame " + std::to_string(done) + " of " + std::to_string(total));
+          if (progress.cancelled()) throw JobCancelled{};
+        }));
     if (progress.cancelled()) throw JobCancelled{};
     map->params = params;
     progress.setStage("writing the map");
@@ -298,8 +307,8 @@ bool StudioBuilder::buildMap(StudioModel& model, const MapBuildForm& form) {
       if (!m->map().createMap(out, *map, replace)) throw std::runtime_error(m->map().lastMessage());
       size_t images = 0;
       for (const auto& lm : map->models) images += lm.source_frames.size();
-      return "built " + out.filename().string() + ": " + plural(map->models.size(), "local model") + " from " +
-             plural(images, "frame");
+      return "built " + out.filename().string() + ": " + plural(map->models.size(), "local model") +
+             " from " + plural(images, "frame");
     };
   });
   if (!started) return fail(model.jobs().lastMessage());

@@ -76,9 +76,10 @@ void BuilderPanel::drawJob(StudioModel& model) {
     const float cancel_w = ImGui::CalcTextSize("Cancel").x + 2 * ImGui::GetStyle().FramePadding.x;
     const float f = p->fraction();
     const std::string stage = p->stage();
-    ImGui::ProgressBar(f < 0 ? 0.f : f, ImVec2(ImGui::GetContentRegionAvail().x - cancel_w -
-                                                   ImGui::GetStyle().ItemSpacing.x, 0),
-                       stage.c_str());
+    ImGui::ProgressBar(
+        f < 0 ? 0.f : f,
+        ImVec2(ImGui::GetContentRegionAvail().x - cancel_w - ImGui::GetStyle().ItemSpacing.x, 0),
+        stage.c_str());
     ImGui::SameLine();
     if (button("Cancel")) model.jobs().cancel();
     tooltip("Stop the job: a cancelled build writes no map, a cancelled add adds nothing");
@@ -107,8 +108,11 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
       for (const std::string& n : unlike) names += (names.empty() ? "" : "\n") + n;
       ImGui::TextColored(accentColor(), "%zu setting%s differ from the map's build values", unlike.size(),
                          unlike.size() == 1 ? "" : "s");
-      tooltip(("New local models are processed with the Settings panel's values; these differ from the ones the "
-               "map was built with (Settings: Use the map's values):\n" + names).c_str());
+      tooltip(
+          ("New local models are processed with the Settings panel's values; these differ from the ones the "
+           "map was built with (Settings: Use the map's values):\n" +
+           names)
+              .c_str());
     }
   }
   const float label_w = ImGui::CalcTextSize("Notes").x + 16.f;
@@ -134,8 +138,9 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   ImGui::InputTextWithHint("##framelist", "frames: 700,702 or 700-704", &frame_list_);
   ImGui::SameLine();
   if (button("Add frames")) started(builder_.addFrameList(model, frame_list_, notes_));
-  tooltip("Fuse the listed frames (one viewpoint, several viewing angles; they need poses) into one local model, "
-          "in the first frame's camera frame");
+  tooltip(
+      "Fuse the listed frames (one viewpoint, several viewing angles; they need poses) into one local model, "
+      "in the first frame's camera frame");
 
   ImGui::AlignTextToFramePadding();
   ImGui::TextColored(dimTextColor(), "current \xc2\xb1");
@@ -154,7 +159,8 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   ImGui::SameLine();
   if (button("Add around")) {
     started(builder_.addFrames(
-        model, StudioBuilder::framesAround(model.frameIndex(), around_k_, around_step_, model.frameCount()), notes_));
+        model, StudioBuilder::framesAround(model.frameIndex(), around_k_, around_step_, model.frameCount()),
+        notes_));
   }
   tooltip("Fuse the current frame and its neighbours (current +- k x step) into one local model");
   ImGui::EndDisabled();
@@ -177,9 +183,9 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
   if (!ImGui::CollapsingHeader("Build a map from this recording")) return;
   const float label_w = ImGui::CalcTextSize("Keyframe move").x + 16.f;
   static const char* const kSelections[] = {"auto", "keyframes", "every", "list"};
-  static const char* const kSelectionHelp[] = {
-      "keyframes when every frame has a pose, else every N frames", "a new keyframe after the motion below",
-      "every N-th frame", "the listed frames"};
+  static const char* const kSelectionHelp[] = {"keyframes when every frame has a pose, else every N frames",
+                                               "a new keyframe after the motion below", "every N-th frame",
+                                               "the listed frames"};
   fieldLabel("Frames", label_w);
   if (ImGui::BeginCombo("##selection", form_.selection.c_str())) {
     for (size_t i = 0; i < 4; ++i) {
@@ -232,8 +238,9 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
   tooltip("Allow the new map to replace a file at the output path (never the open map)");
   ImGui::BeginDisabled(!model.hasRecording() || model.jobs().busy());
   if (button("Build map", ImVec2(-1, 0))) builder_.buildMap(model, form_);
-  tooltip("Process the selected frames in the background with the Settings panel's values, write the map "
-          "database and open it (Cancel stops it; nothing is written then)");
+  tooltip(
+      "Process the selected frames in the background with the Settings panel's values, write the map "
+      "database and open it (Cancel stops it; nothing is written then)");
   ImGui::EndDisabled();
 }
 
@@ -266,8 +273,8 @@ void BuilderPanel::drawFeatures(StudioModel& model) {
   size_t ignored_s = 0, ignored_l = 0;
   for (const auto& s : sel->surfaces) ignored_s += s.ignored;
   for (const auto& l : sel->lines) ignored_l += l.ignored;
-  ImGui::TextColored(dimTextColor(), "%zu surfaces (%zu ignored), %zu lines (%zu ignored)", sel->surfaces.size(),
-                     ignored_s, sel->lines.size(), ignored_l);
+  ImGui::TextColored(dimTextColor(), "%zu surfaces (%zu ignored), %zu lines (%zu ignored)",
+                     sel->surfaces.size(), ignored_s, sel->lines.size(), ignored_l);
   if (map.readOnly()) errorText("read-only map: the flags cannot be changed here");
   if (!map.lastMessage().empty()) {
     if (map.lastFailed())
@@ -281,12 +288,12 @@ void BuilderPanel::drawFeatures(StudioModel& model) {
   if (ImGui::BeginTabBar("##featuretabs")) {
     for (int kind = 0; kind < 2; ++kind) {
       const size_t n = kind == 0 ? sel->surfaces.size() : sel->lines.size();
-      const std::string tab = std::string(kind == 0 ? "Surfaces" : "Lines") + " (" + std::to_string(n) + ")###" +
-                              (kind == 0 ? "Surfaces" : "Lines");
+      const std::string tab = std::string(kind == 0 ? "Surfaces" : "Lines") + " (" + std::to_string(n) +
+                              ")###" + (kind == 0 ? "Surfaces" : "Lines");
       if (!beginTabItem(tab.c_str())) continue;
       const maps::FeatureKind fk = kind == 0 ? maps::FeatureKind::kSurface : maps::FeatureKind::kLine;
-      const ImGuiTableFlags tf = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_SizingFixedFit |
-                                 ImGuiTableFlags_BordersInnerV;
+      const ImGuiTableFlags tf = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY |
+                                 ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_BordersInnerV;
       // Up to 10 rows, then it scrolls; the map build form stays below.
       const float row_h = ImGui::GetFrameHeight() + 2 * ImGui::GetStyle().CellPadding.y;
       const float rows_h = row_h * float(std::min<size_t>(n + 1, 10)) + 4.f;

@@ -84,9 +84,10 @@ void SettingsPanel::draw(StudioModel& model) {
                std::to_string(map->params.size()) + " stored)";
     failed_ = false;
   }
-  tooltip(map ? "The values the open map was built with (the rest at their defaults), so frames are processed "
-                "the way its local models were"
-              : "Open a map first (Map panel)");
+  tooltip(
+      map ? "The values the open map was built with (the rest at their defaults), so frames are processed "
+            "the way its local models were"
+          : "Open a map first (Map panel)");
   ImGui::EndDisabled();
   if (!message_.empty()) {
     if (failed_)
@@ -132,16 +133,17 @@ void SettingsPanel::drawGroup(StudioModel& model, const std::string& group) {
     // name and description are in the tooltip when it is cut).
     const float pad = 2 * ImGui::GetStyle().FramePadding.x;
     ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthStretch);
-    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("0.000000").x + pad);
+    ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthFixed,
+                            ImGui::CalcTextSize("0.000000").x + pad);
     ImGui::TableSetupColumn("unit", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("sigmas").x);
     ImGui::TableSetupColumn("reset", ImGuiTableColumnFlags_WidthFixed, ImGui::CalcTextSize("reset").x + pad);
     for (const ParamSpec* spec : specs) {
       const std::string& name = spec->name;
       const double current = model.params().get(name);
       const bool is_changed = current != spec->default_value;
-      const std::string help = name + "\n" + spec->description + "\nrange " + valueText(*spec, spec->min_value) +
-                               " .. " + valueText(*spec, spec->max_value) + ", default " +
-                               valueText(*spec, spec->default_value);
+      const std::string help =
+          name + "\n" + spec->description + "\nrange " + valueText(*spec, spec->min_value) + " .. " +
+          valueText(*spec, spec->max_value) + ", default " + valueText(*spec, spec->default_value);
       ImGui::PushID(name.c_str());
       ImGui::TableNextRow();
       ImGui::TableSetColumnIndex(0);
@@ -192,8 +194,7 @@ void SettingsPanel::drawGroup(StudioModel& model, const std::string& group) {
       ImGui::TextColored(dimTextColor(), "%s", paramUnit(name).c_str());
       ImGui::TableSetColumnIndex(3);
       if (is_changed) {
-        if (smallButton(("reset##" + name).c_str()))
-          command = [apply, d = spec->default_value] { apply(d); };
+        if (smallButton(("reset##" + name).c_str())) command = [apply, d = spec->default_value] { apply(d); };
         const std::string back = "Back to the default, " + valueText(*spec, spec->default_value);
         tooltip(back.c_str());
       }

@@ -72,6 +72,7 @@ target_compile_options(facet_descriptors PRIVATE ${FACET_WARNINGS})
 # facet_recognition: local models, hypothesis generation and evaluation
 # (method.md steps 6-9). Core layer: Eigen and OpenCV only.
 add_library(facet_recognition
+  recognition/explain.cpp
   recognition/generation.cpp
   recognition/map_builder.cpp
   recognition/model_builder.cpp

@@ -181,6 +181,40 @@ void Recognizer::Impl::addNeighbours(const Map& map, double radius_m) {
   }
 }
 
+namespace {
+
+// A hypothesis's model feature indices from the prepared model's (flagged
+// features left out, neighbours' surfaces appended) to the local model's own.
+void toModelIndices(const detail::PreparedModel& P, int total, Hypothesis* h) {
+  auto surface = [&](int j) {
+    if (j < 0) return j;
+    return size_t(j) < P.own ? P.surface_index[size_t(j)] : total + (j - int(P.own));  // a neighbour's
+  };
+  for (int& j : h->seed_model) j = surface(j);
+  for (auto& m : h->surfaces) m.model = surface(m.model);
+  for (auto& m : h->lines) m.model = m.model >= 0 ? P.line_index[size_t(m.model)] : m.model;
+  for (int& j : h->contradicted) j = surface(j);
+}
+
+}  // namespace
+
+Hypothesis Recognizer::evaluatePose(const LocalModel& query, int model, const Eigen::Isometry3d& T_model_query) {
+  if (model < 0 || size_t(model) >= map_.models.size())
+    throw std::out_of_range("evaluatePose: no local model at index " + std::to_string(model));
+  Impl& I = *impl_;
+  I.query = detail::prepareModel(query);
+  I.query_depth = query.depth.empty() ? nullptr : &query.depth;
+  I.query_gravity = query.gravity;
+  for (int m : I.similarity_touched) I.similarity[size_t(m)].clear();
+  I.similarity_touched.clear();
+  Hypothesis h;
+  h.model = model;
+  h.T_model_query = T_model_query;
+  I.evaluate(opt_, &h, true);
+  toModelIndices(I.models[size_t(model)], int(map_.models[size_t(model)].surfaces.size()), &h);
+  return h;
+}
+
 RecognitionResult Recognizer::localize(const LocalModel& query) {
   RecognitionResult res;
   const auto t_all = std::chrono::steady_clock::now();
@@ -246,18 +280,7 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
   }
   if (int(reps.size()) > opt_.keep_top) reps.resize(size_t(opt_.keep_top));
   // Indices of the prepared (unflagged) features back to the local models' own.
-  for (auto& h : reps) {
-    const detail::PreparedModel& P = I.models[size_t(h.model)];
-    const int total = int(map_.models[size_t(h.model)].surfaces.size());
-    auto surface = [&](int j) {
-      if (j < 0) return j;
-      return size_t(j) < P.own ? P.surface_index[size_t(j)] : total + (j - int(P.own));  // a neighbour's
-    };
-    for (int& j : h.seed_model) j = surface(j);
-    for (auto& m : h.surfaces) m.model = surface(m.model);
-    for (auto& m : h.lines) m.model = m.model >= 0 ? P.line_index[size_t(m.model)] : m.model;
-    for (int& j : h.contradicted) j = surface(j);
-  }
+  for (auto& h : reps) toModelIndices(I.models[size_t(h.model)], int(map_.models[size_t(h.model)].surfaces.size()), &h);
   res.ranked = std::move(reps);
 
   std::ostringstream why;

@@ -100,6 +100,11 @@ class Recognizer {
   ~Recognizer();
   // Not thread-safe (scratch buffers); one recogniser per thread.
   RecognitionResult localize(const LocalModel& query);
+  // Scores local model `model` (an index into the map) seen with the given
+  // pose exactly as localize() scores a hypothesis (surfaces, lines, the
+  // free-space test; no refinement, posterior 0): what a pose that was not
+  // generated, e.g. the ground truth, would have scored (explain.h).
+  Hypothesis evaluatePose(const LocalModel& query, int model, const Eigen::Isometry3d& T_model_query);
   const RecognizerOptions& options() const { return opt_; }
   const Map& map() const { return map_; }
 

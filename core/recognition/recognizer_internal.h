@@ -69,6 +69,20 @@ struct Pose {
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
 };
 
+// The evaluation's gates for one query/model pair under pose (R, t), in
+// the order Recognizer::Impl::evaluate applies them (scoring.cpp), for the
+// explanation of a pose (explain.h): which test a pair failed, or its terms.
+// The descriptor similarity is not filled in (the caller has the histograms).
+enum class PairGate { kPass, kDirection, kOffset, kDirectionMahal, kOverlap, kPosition };
+PairGate surfacePairGate(const RecognizerOptions& o, const PreparedSurface& q, const PreparedSurface& m,
+                         const Eigen::Matrix3d& R, const Eigen::Vector3d& t, FeatureMatch* fm);
+// Lines: kDirection (angle > 10 deg), kOverlap (too little overlap along the
+// model line), kDirectionMahal, kPosition (perpendicular position gate).
+PairGate linePairGate(const RecognizerOptions& o, const PreparedLine& q, const PreparedLine& m,
+                      const Eigen::Matrix3d& R, const Eigen::Vector3d& t, FeatureMatch* fm);
+// The appearance term of a surface pair of similarity h (scoring.cpp's formula).
+double descriptorLlr(const RecognizerOptions& o, float h);
+
 }  // namespace facet::recognition::detail
 
 namespace facet::recognition {

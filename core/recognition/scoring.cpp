@@ -204,6 +204,56 @@ void Recognizer::Impl::evaluate(const RecognizerOptions& o, Hypothesis* h, bool 
   h->score = score + h->free_space_llr;
 }
 
+namespace detail {
+
+// The same tests, thresholds and terms as evaluate() above, one pair at a time.
+PairGate surfacePairGate(const RecognizerOptions& o, const PreparedSurface& q, const PreparedSurface& m,
+                         const Eigen::Matrix3d& R, const Eigen::Vector3d& t, FeatureMatch* fm) {
+  const double floor_n2 = std::pow(o.normal_floor_deg * kDeg, 2), floor_o2 = o.offset_floor_m * o.offset_floor_m;
+  const Eigen::Vector3d nq = R * q.n, cq = R * q.c + t;
+  if (nq.dot(m.n) < std::cos(15 * kDeg)) return PairGate::kDirection;
+  const double e = m.n.dot(cq) - m.rho;
+  if (e * e > kChi2_1 * (m.varianceAt(cq) + q.var_centroid + floor_o2)) return PairGate::kOffset;
+  const SurfaceResidual r = surfaceResidual(q, m, R, t, floor_n2, floor_o2);
+  double m2 = 0;
+  const double ln_n = logGauss2(r.s, r.C, &m2);
+  fm->direction_mahal2 = float(m2), fm->position_mahal2 = float(r.e * r.e / r.v);
+  if (m2 > kChi2_2) return PairGate::kDirectionMahal;
+  if (!overlaps(q, R, t, m, o.overlap_margin_m)) return PairGate::kOverlap;
+  fm->direction_llr = float(ln_n + kLog2Pi);
+  fm->position_llr = float(-0.5 * r.e * r.e / r.v - 0.5 * (kLog2Pi + std::log(r.v)) + std::log(o.offset_range_m));
+  return PairGate::kPass;
+}
+
+PairGate linePairGate(const RecognizerOptions& o, const PreparedLine& q, const PreparedLine& m,
+                      const Eigen::Matrix3d& R, const Eigen::Vector3d& t, FeatureMatch* fm) {
+  const double floor_n2 = std::pow(o.normal_floor_deg * kDeg, 2), floor_o2 = o.offset_floor_m * o.offset_floor_m;
+  const Eigen::Vector3d u = R * q.u, a = R * q.p0 + t, b = R * q.p1 + t;
+  if (std::abs(u.dot(m.u)) < std::cos(10 * kDeg)) return PairGate::kDirection;
+  double sa = m.u.dot(a - m.p0), sb = m.u.dot(b - m.p0);
+  if (sa > sb) std::swap(sa, sb);
+  const double overlap = std::min(sb, m.length) - std::max(sa, 0.0);
+  if (overlap < std::min(0.1, 0.3 * std::min(q.length, m.length))) return PairGate::kOverlap;
+  const LineResidual r = lineResidual(moveLine(q, R, t), m, floor_n2, floor_o2);
+  double md = 0, mpos = 0;
+  const double ln_d = logGauss2(r.d, r.Cd, &md);
+  fm->direction_mahal2 = float(md);
+  if (md > kChi2_2) return PairGate::kDirectionMahal;
+  const double ln_p = logGauss2(r.p, r.Cp, &mpos);
+  fm->position_mahal2 = float(mpos);
+  if (mpos > kChi2_2) return PairGate::kPosition;
+  fm->direction_llr = float(o.line_weight * (ln_d + kLog2Pi));
+  fm->position_llr = float(o.line_weight * (ln_p + 2 * std::log(o.line_range_m)));
+  return PairGate::kPass;
+}
+
+double descriptorLlr(const RecognizerOptions& o, float h) {
+  if (h < 0 || o.descriptor_weight <= 0) return 0;
+  return o.descriptor_weight * std::clamp(6.0 * (h - 0.42), -2.0, 3.0);
+}
+
+}  // namespace detail
+
 double Recognizer::Impl::freeSpace(const RecognizerOptions& o, const Hypothesis& h,
                                    std::vector<int>* contradicted) const {
   contradicted->clear();

@@ -8,6 +8,7 @@ pkg_check_modules(STB IMPORTED_TARGET stb)
 add_library(facet_ui
   studio_model.cpp
   studio_map.cpp
+  studio_localize.cpp
   studio_jobs.cpp
   script_targets.cpp
   frame_images.cpp
@@ -17,6 +18,7 @@ add_library(facet_ui
   panels/viewport_panel.cpp
   panels/status_bar.cpp
   panels/map_panel.cpp
+  panels/localise_panel.cpp
 )
 # Debian's libimgui.a holds the GLFW and OpenGL3 backends and needs libstb
 # (stb_truetype, stb_rect_pack) to link.

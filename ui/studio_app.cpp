@@ -18,6 +18,7 @@
 #include "render/gl_context.h"
 #include "render/offscreen_target.h"
 #include "ui/panels/frame_panel.h"
+#include "ui/panels/localise_panel.h"
 #include "ui/panels/map_panel.h"
 #include "ui/panels/recording_panel.h"
 #include "ui/panels/status_bar.h"
@@ -193,6 +194,7 @@ class Session {
     recording_panel_ = std::make_unique<RecordingPanel>();
     map_panel_ = std::make_unique<MapPanel>();
     frame_panel_ = std::make_unique<FramePanel>();
+    localise_panel_ = std::make_unique<LocalisePanel>();
     viewport_panel_ = std::make_unique<ViewportPanel>();
     status_.backend = ctx.backend();
     status_.gl_description = ctx.describe();
@@ -206,6 +208,7 @@ class Session {
     }
     viewport_panel_.reset();
     frame_panel_.reset();
+    localise_panel_.reset();
     ui_target_.reset();
     gl3_.reset();
   }
@@ -343,9 +346,7 @@ class Session {
     placeNext(layout.right);
     switch (view.right) {
       case RightPanel::Frame: frame_panel_->draw(model_); break;
-      case RightPanel::Localise:
-        drawPlaceholder("Localise", "The localisation debugger is not built yet.");
-        break;
+      case RightPanel::Localise: localise_panel_->draw(model_); break;
     }
     placeNext(layout.viewport);
     viewport_panel_->draw(model_);
@@ -370,6 +371,7 @@ class Session {
   std::unique_ptr<MapPanel> map_panel_;
   cv::Rect map_rect_;  // the map panel's tile in the last frame
   std::unique_ptr<FramePanel> frame_panel_;
+  std::unique_ptr<LocalisePanel> localise_panel_;
   std::unique_ptr<ViewportPanel> viewport_panel_;
 };
 

@@ -18,6 +18,7 @@
 #include "core/recording.h"
 #include "render/scene_geometry.h"
 #include "ui/studio_jobs.h"
+#include "ui/studio_localize.h"
 #include "ui/studio_map.h"
 
 namespace facet::ui {
@@ -116,6 +117,10 @@ class StudioModel {
   JobRunner& jobs() { return jobs_; }
   const JobRunner& jobs() const { return jobs_; }
 
+  // The localisation debugger's state; its commands are StudioLocalize's.
+  StudioLocalize& localize() { return localize_; }
+  const StudioLocalize& localize() const { return localize_; }
+
   // Which panels are shown.
   StudioView& view() { return view_; }
   const StudioView& view() const { return view_; }
@@ -139,6 +144,7 @@ class StudioModel {
   double playback_fps_ = 30.0;
   double play_clock_s_ = 0;  // wall time since the last playback step
   StudioMap map_;
+  StudioLocalize localize_;
   StudioView view_;
   ParamSet params_;
   uint64_t params_version_ = 0;

@@ -31,6 +31,10 @@ namespace facet::ui {
 
 class StudioModel;
 
+// The panel's detail tabs for the selected hypothesis (part of the model so
+// scripts and tests can show one).
+enum class LocaliseTab { Terms, Images, Similarity, GroundTruth };
+
 // Everything one localisation produced; immutable once made (the job makes
 // it on the worker, the UI thread only reads it).
 struct LocalizeOutcome {
@@ -73,6 +77,7 @@ class StudioLocalize {
   void next() { select(selected_ + 1); }
   void previous() { select(selected_ - 1); }
   void clear();
+  void showTab(LocaliseTab tab) { tab_ = tab; }
 
   // --- queries ------------------------------------------------------------
   bool hasResult() const { return outcome_ != nullptr; }
@@ -90,6 +95,7 @@ class StudioLocalize {
   uint64_t version() const { return version_; }
   // True while this model's job runs.
   bool running(const StudioModel& model) const;
+  LocaliseTab tab() const { return tab_; }
   const std::string& lastMessage() const { return message_; }
   bool lastFailed() const { return failed_; }
   // Descriptor similarity of the query's surfaces x the selected
@@ -105,6 +111,7 @@ class StudioLocalize {
   std::shared_ptr<const LocalizeOutcome> outcome_;
   std::shared_ptr<const Query> last_query_;  // for rerun()
   int selected_ = 0;
+  LocaliseTab tab_ = LocaliseTab::Terms;
   uint64_t version_ = 0;
   uint64_t params_version_ = 0, map_version_ = 0;  // of the shown result
   bool job_running_ = false;

@@ -132,23 +132,26 @@ void LocalisePanel::draw(StudioModel& model) {
       ImGui::SameLine();
       ImGui::BeginChild("##detail", ImVec2(0, 0), false);
       if (ImGui::BeginTabBar("##localise tabs")) {
-        if (beginTabItem("Terms")) {
-          drawTerms(loc);
-          ImGui::EndTabItem();
-        }
-        if (beginTabItem("Images")) {
-          drawImages(loc);
-          ImGui::EndTabItem();
-        }
-        if (beginTabItem("Similarity")) {
-          drawSimilarity(loc);
-          ImGui::EndTabItem();
-        }
-        if (beginTabItem("Ground truth")) {
-          drawTruth(loc);
+        // As the studio's tab strips: while the model's tab differs from the
+        // one shown last frame (a script chose it), that tab is forced.
+        const bool forced = int(loc.tab()) != shown_tab_;
+        static const char* const kTabs[] = {"Terms", "Images", "Similarity", "Ground truth"};
+        int visible = -1;
+        for (int k = 0; k < 4; ++k) {
+          const ImGuiTabItemFlags f = forced && int(loc.tab()) == k ? ImGuiTabItemFlags_SetSelected : 0;
+          if (!beginTabItem(kTabs[k], nullptr, f)) continue;
+          visible = k;
+          switch (LocaliseTab(k)) {
+            case LocaliseTab::Terms: drawTerms(loc); break;
+            case LocaliseTab::Images: drawImages(loc); break;
+            case LocaliseTab::Similarity: drawSimilarity(loc); break;
+            case LocaliseTab::GroundTruth: drawTruth(loc); break;
+          }
           ImGui::EndTabItem();
         }
         ImGui::EndTabBar();
+        if (!forced && visible >= 0) loc.showTab(LocaliseTab(visible));
+        shown_tab_ = visible;
       }
       ImGui::EndChild();
     } else if (!loc.running(model)) {

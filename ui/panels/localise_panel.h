@@ -35,6 +35,7 @@ class LocalisePanel {
 
   std::string path_;  // the path field
   bool failed_only_ = true;
+  int shown_tab_ = -1;  // the detail tab visible in the last frame
   std::unique_ptr<render::Texture2D> query_tex_, model_tex_;
   uint64_t uploaded_version_ = ~uint64_t(0);
 };

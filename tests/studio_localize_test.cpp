@@ -1,0 +1,373 @@
+// The localisation debugger: StudioLocalize without a window
+// (StudioLocalize.*: a 7-Scenes frame that is in a small map is recognised
+// as its own local model, selection clamps, the ground truth ranks it
+// first, refusals leave the shown result; explainPose gives the right
+// reason for a perturbed pose), and the Localise panel with a result
+// rendered headless through EGL (StudioLocalizeGl.*). Part of studio_gltest;
+// tests needing ../shared/data skip without it.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/params.h"
+#include "core/recognition/explain.h"
+#include "core/recognition/map_builder.h"
+#include "maps/map_database.h"
+#include "render/gl_context.h"
+#include "test_support.h"
+#include "ui/script_targets.h"
+#include "ui/studio_app.h"
+#include "ui/studio_model.h"
+
+namespace facet::ui {
+namespace {
+
+namespace fs = std::filesystem;
+using facet::test::TempDir;
+
+constexpr int kMapFrames[] = {0, 60, 120, 180, 240};
+constexpr int kQueryFrame = 120;  // a map frame: its own local model must win
+
+fs::path kitchenDir() { return facet::test::dataDir() / "7scenes-redkitchen-seq01"; }
+
+RecordingOptions kitchenOptions() {
+  RecordingOptions ro;
+  ro.calibration_file = facet::test::sourceDir() / "assets/calibration/7scenes-kinect.json";
+  return ro;
+}
+
+// A map of five 7-Scenes frames, built once for all tests of this file.
+const fs::path& kitchenMap() {
+  static TempDir* tmp = new TempDir();  // lives to the end of the process
+  static fs::path path;
+  if (path.empty()) {
+    const auto rec = facet::openRecording(kitchenDir(), kitchenOptions());
+    auto processing = recognition::frameProcessorOptionsFromParams(ParamSet(), "HSV16S");
+    processing.map_extras = true;
+    recognition::MapBuildOptions build;
+    build.selection = "list";
+    build.frames.assign(std::begin(kMapFrames), std::end(kMapFrames));
+    build.fuse_radius_m = 0;
+    path = *tmp / "kitchen.facetmap";
+    maps::MapDatabase::create(path, recognition::buildMap(*rec, processing, build));
+  }
+  return path;
+}
+
+#define NEED_KITCHEN()                                                                                    \
+  if (!fs::is_directory(kitchenDir()))                                                                    \
+  GTEST_SKIP() << "no shared data at " << kitchenDir() << " (set FACET_DATA_DIR to run this test)"
+
+// The studio with the kitchen recording at the query frame and the map open.
+void openKitchen(StudioModel& model) {
+  ASSERT_TRUE(model.openRecording(kitchenDir(), kitchenOptions())) << model.openError();
+  model.setFrame(kQueryFrame);
+  ASSERT_TRUE(model.map().openMap(kitchenMap())) << model.map().lastMessage();
+}
+
+int indexOfName(const recognition::Map& map, const std::string& name) {
+  for (size_t k = 0; k < map.models.size(); ++k)
+    if (map.models[k].name == name) return int(k);
+  return -1;
+}
+
+TEST(StudioLocalize, CurrentFrameIsRecognisedAsItsOwnLocalModel) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  StudioLocalize& loc = model.localize();
+  const uint64_t v0 = loc.version();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model)) << loc.lastMessage();
+  EXPECT_TRUE(loc.running(model));
+  model.jobs().wait();
+  ASSERT_FALSE(loc.lastFailed()) << loc.lastMessage();
+  ASSERT_TRUE(loc.hasResult());
+  EXPECT_NE(loc.version(), v0);
+  const auto& r = *loc.result();
+  ASSERT_FALSE(r.ranked.empty());
+  const auto& map = *loc.resultMap();
+  const int own = indexOfName(map, "frame-000120");
+  ASSERT_GE(own, 0);
+  EXPECT_EQ(r.ranked[0].model, own) << r.decision;
+  EXPECT_TRUE(r.known) << r.decision;
+  EXPECT_LT(r.ranked[0].T_model_query.translation().norm(), 0.05);
+  EXPECT_EQ(loc.selectedIndex(), 0);
+  EXPECT_EQ(loc.selectedModelId(), map.models[size_t(own)].id);
+  ASSERT_NE(loc.query(), nullptr);
+  EXPECT_GT(loc.query()->surfaces.size(), 5u);
+  // Drawing data: the label image and every query surface's segment in it.
+  const LocalizeOutcome& o = *loc.outcome();
+  ASSERT_FALSE(o.labels.empty());
+  EXPECT_EQ(o.labels.size(), o.color_bgr.size());
+  for (size_t i = 0; i < o.surface_segment.size(); ++i) EXPECT_GE(o.surface_segment[i], 0) << "query surface " << i;
+  // Matched pairs appear in both pictures.
+  const cv::Mat q = tintedQueryImage(o, loc.selectedHypothesis()), m = modelImage(map, own, loc.selectedHypothesis());
+  ASSERT_FALSE(q.empty());
+  ASSERT_FALSE(m.empty());
+  const cv::Vec3b c0 = matchColorBgr(0);
+  cv::Mat hsv;
+  cv::cvtColor(q, hsv, cv::COLOR_BGR2HSV);
+  std::vector<cv::Mat> ch;
+  cv::split(hsv, ch);
+  EXPECT_GT(cv::countNonZero(ch[1] > 80), int(q.total() / 20)) << "no tinted segments in the query picture";
+  (void)c0;
+  // The similarity matrix is query surfaces x model surfaces, values in [0, 1].
+  const auto& sim = loc.selectedSimilarity();
+  ASSERT_EQ(sim.size(), loc.query()->surfaces.size() * map.models[size_t(own)].surfaces.size());
+  for (float h : sim) EXPECT_TRUE(h == -1.f || (h >= 0 && h <= 1.0001f)) << h;
+}
+
+TEST(StudioLocalize, SelectionStepsAndClamps) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  StudioLocalize& loc = model.localize();
+  loc.previous();  // nothing shown: a no-op
+  EXPECT_EQ(loc.selectedHypothesis(), nullptr);
+  ASSERT_TRUE(loc.localizeCurrentFrame(model)) << loc.lastMessage();
+  model.jobs().wait();
+  const int n = int(loc.hypothesisCount());
+  ASSERT_GE(n, 2) << "needs at least two hypotheses to step through";
+  uint64_t v = loc.version();
+  loc.previous();
+  EXPECT_EQ(loc.selectedIndex(), 0);
+  EXPECT_EQ(loc.version(), v) << "a clamped step changes nothing";
+  loc.next();
+  EXPECT_EQ(loc.selectedIndex(), 1);
+  EXPECT_NE(loc.version(), v);
+  EXPECT_EQ(loc.selectedHypothesis(), &loc.result()->ranked[1]);
+  for (int k = 0; k < n + 3; ++k) loc.next();
+  EXPECT_EQ(loc.selectedIndex(), n - 1);
+  loc.select(-5);
+  EXPECT_EQ(loc.selectedIndex(), 0);
+  loc.select(1000);
+  EXPECT_EQ(loc.selectedIndex(), n - 1);
+}
+
+TEST(StudioLocalize, GroundTruthRanksTheRightModelFirstAndExplainsIt) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  const LocalizeOutcome& o = *loc.outcome();
+  ASSERT_TRUE(o.T_map_query_gt.has_value());
+  ASSERT_TRUE(o.truth.has_value());
+  const auto& g = *o.truth;
+  const int own = indexOfName(*o.map, "frame-000120");
+  EXPECT_EQ(g.expected_model, own);
+  EXPECT_EQ(g.expected_rank, 1);
+  EXPECT_EQ(g.fchi, 1);
+  ASSERT_EQ(g.correct.size(), o.result.ranked.size());
+  EXPECT_TRUE(g.correct[0]);
+  EXPECT_LT(g.top_error_m, 0.05);
+  // The explanation of the right model at the true pose: most of its
+  // surfaces match, and every surface has a verdict with words.
+  ASSERT_TRUE(o.expected.has_value());
+  const auto& ex = *o.expected;
+  EXPECT_EQ(ex.surfaces.size(), o.map->models[size_t(own)].surfaces.size());
+  EXPECT_GT(ex.matchedSurfaces(), int(ex.surfaces.size()) / 2);
+  EXPECT_GT(ex.scored.score, 30);
+  for (const auto& v : ex.surfaces) EXPECT_FALSE(v.why.empty());
+}
+
+TEST(StudioLocalize, ParameterChangeAsksForARerun) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  StudioLocalize& loc = model.localize();
+  EXPECT_FALSE(loc.needsRerun(model));
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  EXPECT_FALSE(loc.needsRerun(model));
+  ASSERT_TRUE(model.setParam("recognition.min_score", 1e4));
+  ASSERT_TRUE(loc.needsRerun(model));
+  ASSERT_TRUE(loc.rerun(model)) << loc.lastMessage();
+  EXPECT_FALSE(loc.needsRerun(model)) << "asked once per change";
+  model.jobs().wait();
+  EXPECT_FALSE(loc.result()->known) << "min_score 1e4 must make every place unknown: " << loc.result()->decision;
+}
+
+TEST(StudioLocalize, RefusalsSayWhyAndKeepTheResult) {
+  NEED_KITCHEN();
+  StudioModel model;
+  StudioLocalize& loc = model.localize();
+  EXPECT_FALSE(loc.localizeCurrentFrame(model));
+  EXPECT_TRUE(loc.lastFailed());
+  EXPECT_NE(loc.lastMessage().find("map"), std::string::npos) << loc.lastMessage();
+  openKitchen(model);
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  ASSERT_TRUE(loc.hasResult());
+  const auto* shown = loc.outcome();
+  // A file that does not exist: the job fails, the result stays.
+  ASSERT_TRUE(loc.localizeFile(model, "/nonexistent/recording"));
+  model.jobs().wait();
+  EXPECT_TRUE(loc.lastFailed());
+  EXPECT_FALSE(loc.lastMessage().empty());
+  EXPECT_EQ(loc.outcome(), shown);
+  EXPECT_FALSE(loc.localizeFile(model, ""));
+  EXPECT_EQ(loc.outcome(), shown);
+}
+
+TEST(StudioLocalize, QueryFromAnotherCameraOrWithoutDepthIsRefused) {
+  NEED_KITCHEN();
+  TempDir tmp;
+  // Another camera: a depth image of another size beside its colour image.
+  cv::Mat depth(240, 320, CV_16UC1, cv::Scalar(1500)), color(240, 320, CV_8UC3, cv::Scalar(90, 120, 150));
+  ASSERT_TRUE(cv::imwrite((tmp / "small.depth.png").string(), depth));
+  ASSERT_TRUE(cv::imwrite((tmp / "small.color.png").string(), color));
+  // No valid depth: the map's camera size, every reading zero.
+  cv::Mat empty(480, 640, CV_16UC1, cv::Scalar(0)), color2(480, 640, CV_8UC3, cv::Scalar(90, 120, 150));
+  ASSERT_TRUE(cv::imwrite((tmp / "hole.depth.png").string(), empty));
+  ASSERT_TRUE(cv::imwrite((tmp / "hole.color.png").string(), color2));
+  StudioModel model;
+  ASSERT_TRUE(model.map().openMap(kitchenMap())) << model.map().lastMessage();
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeFile(model, tmp / "small.depth.png"));
+  model.jobs().wait();
+  EXPECT_TRUE(loc.lastFailed());
+  EXPECT_NE(loc.lastMessage().find("camera"), std::string::npos) << loc.lastMessage();
+  EXPECT_FALSE(loc.hasResult());
+  RecordingOptions ro = kitchenOptions();
+  ASSERT_TRUE(loc.localizeFile(model, tmp / "hole.depth.png", ro));
+  model.jobs().wait();
+  EXPECT_TRUE(loc.lastFailed());
+  EXPECT_NE(loc.lastMessage().find("depth"), std::string::npos) << loc.lastMessage();
+  EXPECT_FALSE(loc.hasResult());
+  // The current frame of the right camera still works after both.
+  ASSERT_TRUE(model.openRecording(kitchenDir(), kitchenOptions())) << model.openError();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model)) << loc.lastMessage();
+  model.jobs().wait();
+  EXPECT_TRUE(loc.hasResult()) << loc.lastMessage();
+}
+
+TEST(StudioLocalize, ExplainNamesTheGateAPerturbedPoseFails) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  const LocalizeOutcome& o = *loc.outcome();
+  const int own = indexOfName(*o.map, "frame-000120");
+  const auto& M = o.map->models[size_t(own)];
+  const auto ro = recognition::recognizerOptionsFromParams(model.params());
+  const Eigen::Isometry3d T_true = M.T_map_model.inverse() * *o.T_map_query_gt;
+  const auto at_truth = recognition::explainPose(*o.map, own, o.query, T_true, ro);
+  ASSERT_EQ(at_truth.surfaces[0].fate, recognition::FeatureFate::kMatched) << at_truth.surfaces[0].why;
+  // Moved 0.4 m along the first surface's normal: its plane no longer fits
+  // at the offset, though the normals still agree.
+  Eigen::Isometry3d T_shift = T_true;
+  T_shift.pretranslate(0.4 * M.surfaces[0].n);
+  const auto shifted = recognition::explainPose(*o.map, own, o.query, T_shift, ro);
+  EXPECT_EQ(shifted.surfaces[0].fate, recognition::FeatureFate::kOffset) << shifted.surfaces[0].why;
+  EXPECT_LT(shifted.matchedSurfaces(), at_truth.matchedSurfaces());
+  EXPECT_LT(shifted.scored.score, at_truth.scored.score);
+  // Turned 40 deg about the optical axis: no normal within the 15 deg gate
+  // for a surface whose normal is far from that axis.
+  Eigen::Isometry3d T_turn = T_true;
+  T_turn.linear() = T_true.linear() * Eigen::AngleAxisd(40 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto turned = recognition::explainPose(*o.map, own, o.query, T_turn, ro);
+  int direction_fails = 0;
+  for (const auto& v : turned.surfaces) direction_fails += v.fate == recognition::FeatureFate::kDirection;
+  EXPECT_GT(direction_fails, 0);
+  EXPECT_LT(turned.matchedSurfaces(), at_truth.matchedSurfaces());
+  // Turned 180 deg about y: the model now lies behind the query camera.
+  Eigen::Isometry3d T_back = T_true;
+  T_back.linear() = T_true.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const auto back = recognition::explainPose(*o.map, own, o.query, T_back, ro);
+  int out_of_view = 0;
+  for (const auto& v : back.surfaces) out_of_view += v.fate == recognition::FeatureFate::kNotInView;
+  EXPECT_GT(out_of_view, int(back.surfaces.size()) / 2);
+}
+
+// [SECTION] the panel through EGL
+
+#define RUN_HEADLESS_OR_SKIP(result, model, options) \
+  StudioRunResult result;                            \
+  try {                                              \
+    result = runStudio(model, options);              \
+  } catch (const render::RenderUnavailable& e) {     \
+    GTEST_SKIP() << "EGL unavailable: " << e.what(); \
+  }
+
+TEST(StudioLocalizeGl, PanelShowsTheResult) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  model.view().right = RightPanel::Localise;
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  ASSERT_TRUE(loc.hasResult());
+  loc.next();  // a selection other than the first: the highlighted row moves
+  StudioOptions o;
+  o.backend = "egl";
+  o.frames = 4;
+  o.capture_last_frame = true;
+  RUN_HEADLESS_OR_SKIP(r, model, o);
+  const cv::Mat& shot = r.last_frame_bgr;
+  ASSERT_EQ(shot.size(), cv::Size(1280, 800));
+#ifdef FACET_GLTEST_OUT
+  fs::create_directories(FACET_GLTEST_OUT);
+  cv::imwrite((fs::path(FACET_GLTEST_OUT) / "studio-localise.png").string(), shot);
+#endif
+  EXPECT_FALSE(loc.needsRerun(model)) << "drawing must not start a rerun by itself";
+  // The Localise tile (right of the left column, above the 3-D view) has text and bars on it.
+  const cv::Rect tile(420, 60, 840, 300);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(shot(tile), mean, stddev);
+  EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 30.0) << "the localise panel looks blank";
+  // The posterior bars are amber: some pixels of that colour in the tile.
+  cv::Mat amber;
+  cv::inRange(shot(tile), cv::Scalar(0, 130, 190), cv::Scalar(80, 190, 240), amber);
+  EXPECT_GT(cv::countNonZero(amber), 100) << "no posterior bars";
+}
+
+TEST(StudioLocalizeGl, EveryDetailTabDraws) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  model.view().right = RightPanel::Localise;
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  const char* names[] = {"terms", "images", "similarity", "truth"};
+  for (int k = 0; k < 4; ++k) {
+    loc.showTab(LocaliseTab(k));
+    StudioOptions o;
+    o.backend = "egl";
+    o.frames = 4;
+    o.capture_last_frame = true;
+    RUN_HEADLESS_OR_SKIP(r, model, o);
+    EXPECT_EQ(int(loc.tab()), k) << "the panel keeps the tab a script chose";
+    const cv::Mat& shot = r.last_frame_bgr;
+#ifdef FACET_GLTEST_OUT
+    fs::create_directories(FACET_GLTEST_OUT);
+    cv::imwrite((fs::path(FACET_GLTEST_OUT) / (std::string("studio-localise-") + names[k] + ".png")).string(), shot);
+#endif
+    // The detail area (right part of the tile) is not blank.
+    const cv::Rect detail(760, 90, 500, 300);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(shot(detail), mean, stddev);
+    EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 20.0) << names[k] << " tab looks blank";
+    ASSERT_NE(findScriptTarget("Localise/Images"), nullptr) << "the Images tab is not a script target";
+    if (LocaliseTab(k) == LocaliseTab::Images) {
+      // Both pictures carry the first pair's colour.
+      const cv::Vec3b c = matchColorBgr(0);
+      cv::Mat hit;
+      cv::inRange(shot(detail), cv::Scalar(c[0] * 0.5, c[1] * 0.5, c[2] * 0.5) - cv::Scalar(10, 10, 10),
+                  cv::Scalar(c[0], c[1], c[2]) + cv::Scalar(25, 25, 25), hit);
+      const int half = detail.width / 2;
+      EXPECT_GT(cv::countNonZero(hit.colRange(0, half)), 50) << "query picture has no first-pair colour";
+      EXPECT_GT(cv::countNonZero(hit.colRange(half, detail.width)), 50) << "model picture has no first-pair colour";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace facet::ui

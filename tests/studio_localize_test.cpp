@@ -174,6 +174,33 @@ TEST(StudioLocalize, GroundTruthRanksTheRightModelFirstAndExplainsIt) {
   for (const auto& v : ex.surfaces) EXPECT_FALSE(v.why.empty());
 }
 
+TEST(StudioLocalize, NearbyFrameNamesTheModelThatShouldWin) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  model.setFrame(kQueryFrame + 15);  // half a second later: not a map frame
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  const LocalizeOutcome& o = *loc.outcome();
+  ASSERT_TRUE(o.truth.has_value());
+  const int own = indexOfName(*o.map, "frame-000120");
+  EXPECT_EQ(o.truth->expected_model, own);
+  EXPECT_GT(o.truth->expected_distance_m, 0.0);
+  EXPECT_GE(o.truth->fchi, 1) << o.result.decision;
+  ASSERT_TRUE(o.expected.has_value());
+  // Another viewpoint: some of the model's surfaces are not matched, and
+  // each of those says which test stopped it.
+  int failed = 0;
+  for (const auto& v : o.expected->surfaces)
+    if (v.fate != recognition::FeatureFate::kMatched) {
+      ++failed;
+      EXPECT_FALSE(v.why.empty());
+    }
+  EXPECT_GT(failed, 0);
+  EXPECT_GT(o.expected->matchedSurfaces(), 3);
+}
+
 TEST(StudioLocalize, ParameterChangeAsksForARerun) {
   NEED_KITCHEN();
   StudioModel model;
@@ -367,6 +394,34 @@ TEST(StudioLocalizeGl, EveryDetailTabDraws) {
       EXPECT_GT(cv::countNonZero(hit.colRange(half, detail.width)), 50) << "model picture has no first-pair colour";
     }
   }
+}
+
+// Saved for a look (studio-localise-nearby-truth.png): the ground-truth tab
+// of a query that is not a map frame lists failed features with reasons.
+TEST(StudioLocalizeGl, GroundTruthTabOfANearbyFrame) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  model.setFrame(kQueryFrame + 15);
+  model.view().right = RightPanel::Localise;
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  loc.showTab(LocaliseTab::GroundTruth);
+  StudioOptions o;
+  o.backend = "egl";
+  o.frames = 4;
+  o.capture_last_frame = true;
+  RUN_HEADLESS_OR_SKIP(r, model, o);
+#ifdef FACET_GLTEST_OUT
+  fs::create_directories(FACET_GLTEST_OUT);
+  cv::imwrite((fs::path(FACET_GLTEST_OUT) / "studio-localise-nearby-truth.png").string(), r.last_frame_bgr);
+#endif
+  // The orange verdicts of failed features are drawn.
+  cv::Mat orange;
+  cv::inRange(r.last_frame_bgr(cv::Rect(760, 90, 500, 330)), cv::Scalar(60, 120, 200), cv::Scalar(120, 190, 255),
+              orange);
+  EXPECT_GT(cv::countNonZero(orange), 30) << "no failed-feature verdicts drawn";
 }
 
 }  // namespace

@@ -161,7 +161,7 @@ PoseExplanation explainPose(const Map& map, int model, const LocalModel& query, 
     }
     if (const FeatureMatch* m = surface_match[j]) {
       v.fate = FeatureFate::kMatched, v.query = m->query, v.terms = *m, v.similarity = m->similarity;
-      v.why = format("matched query surface %.0f, LLR %.1f nats", m->query, m->llr());
+      v.why = format("matched query S%.0f, LLR %.1f nats", m->query, m->llr());
       ex.surfaces.push_back(v);
       continue;
     }
@@ -207,26 +207,26 @@ PoseExplanation explainPose(const Map& map, int model, const LocalModel& query, 
     switch (v.fate) {
       case FeatureFate::kDirection:
         v.why = Q.surfaces.empty() ? "the query has no surfaces"
-                                   : format("nearest query normal %.1f deg away (gate 15 deg)", best_angle);
+                                   : format("nearest query normal is %.1f deg off (gate 15 deg)", best_angle);
         break;
-      case FeatureFate::kOffset: v.why = format("query surface %.0f is parallel but off its plane (chi-square 99 %%)", v.query); break;
+      case FeatureFate::kOffset: v.why = format("query S%.0f is parallel but off the plane (offset gate, 99 %%)", v.query); break;
       case FeatureFate::kDirectionMahal:
-        v.why = format("query surface %.0f: normal Mahalanobis^2 %.1f > 9.21", v.query, v.terms.direction_mahal2);
+        v.why = format("query S%.0f: normal Mahalanobis^2 %.1f > 9.21", v.query, v.terms.direction_mahal2);
         break;
       case FeatureFate::kOverlap:
-        v.why = format("query surface %.0f is on its plane but the extents do not overlap (margin %.2f m)", v.query,
+        v.why = format("query S%.0f is on the plane, extents apart (margin %.2f m)", v.query,
                        o.overlap_margin_m);
         break;
       case FeatureFate::kLowSimilarity:
-        v.why = format("query surface %.0f fits, but similarity %.2f < eps_s %.2f", v.query, v.similarity, o.eps_s);
+        v.why = format("query S%.0f fits, but similarity h %.2f < eps_s %.2f", v.query, v.similarity, o.eps_s);
         break;
       case FeatureFate::kNotPositive:
-        v.why = format("query surface %.0f fits, but its LLR %.1f <= 0", v.query, v.terms.llr());
+        v.why = format("query S%.0f fits, but the pair's LLR %.1f <= 0", v.query, v.terms.llr());
         break;
       case FeatureFate::kTakenByOther: {
         const int other = query_surface_to[size_t(v.query)];
-        v.why = other >= 0 ? format("query surface %.0f matched model surface %.0f better", v.query, other)
-                           : format("query surface %.0f (LLR %.1f) lost in the one-to-one assignment", v.query,
+        v.why = other >= 0 ? format("query S%.0f went to model S%.0f (a better pair)", v.query, other)
+                           : format("query S%.0f (LLR %.1f) lost in the one-to-one assignment", v.query,
                                     v.terms.llr());
         break;
       }
@@ -250,7 +250,7 @@ PoseExplanation explainPose(const Map& map, int model, const LocalModel& query, 
     }
     if (const FeatureMatch* m = line_match[j]) {
       v.fate = FeatureFate::kMatched, v.query = m->query, v.terms = *m;
-      v.why = format("matched query line %.0f, LLR %.1f nats", m->query, m->llr());
+      v.why = format("matched query L%.0f, LLR %.1f nats", m->query, m->llr());
       ex.lines.push_back(v);
       continue;
     }
@@ -288,20 +288,20 @@ PoseExplanation explainPose(const Map& map, int model, const LocalModel& query, 
     switch (v.fate) {
       case FeatureFate::kDirection:
         v.why = Q.lines.empty() ? "the query has no lines"
-                                : format("nearest query line direction %.1f deg away (gate 10 deg)", best_angle);
+                                : format("nearest query line direction is %.1f deg off (gate 10 deg)", best_angle);
         break;
-      case FeatureFate::kOverlap: v.why = format("query line %.0f is parallel but overlaps too little along it", v.query); break;
+      case FeatureFate::kOverlap: v.why = format("query L%.0f is parallel but overlaps too little", v.query); break;
       case FeatureFate::kDirectionMahal:
-        v.why = format("query line %.0f: direction Mahalanobis^2 %.1f > 9.21", v.query, v.terms.direction_mahal2);
+        v.why = format("query L%.0f: direction Mahalanobis^2 %.1f > 9.21", v.query, v.terms.direction_mahal2);
         break;
       case FeatureFate::kPosition:
-        v.why = format("query line %.0f: position Mahalanobis^2 %.1f > 9.21", v.query, v.terms.position_mahal2);
+        v.why = format("query L%.0f: position Mahalanobis^2 %.1f > 9.21", v.query, v.terms.position_mahal2);
         break;
-      case FeatureFate::kNotPositive: v.why = format("query line %.0f fits, but its LLR %.1f <= 0", v.query, v.terms.llr()); break;
+      case FeatureFate::kNotPositive: v.why = format("query L%.0f fits, but the pair's LLR %.1f <= 0", v.query, v.terms.llr()); break;
       case FeatureFate::kTakenByOther: {
         const int other = query_line_to[size_t(v.query)];
-        v.why = other >= 0 ? format("query line %.0f matched model line %.0f better", v.query, other)
-                           : format("query line %.0f lost in the one-to-one assignment", v.query);
+        v.why = other >= 0 ? format("query L%.0f went to model L%.0f (a better pair)", v.query, other)
+                           : format("query L%.0f lost in the one-to-one assignment", v.query);
         break;
       }
       default: break;

@@ -56,6 +56,24 @@ void llrBar(float value, float max_abs, float width) {
   ImGui::Dummy(ImVec2(width, h));
 }
 
+// P(H|Z) as an amber bar with its value; drawn by hand (a ProgressBar of
+// text height shifts the row's baseline).
+void posteriorBar(double p, float width) {
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  const float h = ImGui::GetTextLineHeight();
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddRectFilled(ImVec2(p0.x, p0.y + 1), ImVec2(p0.x + width, p0.y + h - 1), IM_COL32(36, 39, 46, 255), 2.f);
+  const float f = float(std::clamp(p, 0.0, 1.0));
+  if (f > 0) dl->AddRectFilled(ImVec2(p0.x, p0.y + 1), ImVec2(p0.x + std::max(1.f, f * width), p0.y + h - 1),
+                               IM_COL32(217, 166, 38, 255), 2.f);
+  char text[32];
+  if (p > 0 && p < 0.001) std::snprintf(text, sizeof text, "%.0e", p);
+  else std::snprintf(text, sizeof text, "%.3f", p);
+  const ImVec2 ts = ImGui::CalcTextSize(text);
+  dl->AddText(ImVec2(p0.x + width - ts.x - 4, p0.y), f > 0.6f ? IM_COL32(20, 20, 20, 255) : IM_COL32(230, 230, 230, 255), text);
+  ImGui::Dummy(ImVec2(width, h));
+}
+
 ImVec4 fateColor(FeatureFate f) {
   switch (f) {
     case FeatureFate::kMatched: return ImVec4(0.45f, 0.85f, 0.5f, 1.f);
@@ -117,14 +135,12 @@ void LocalisePanel::draw(StudioModel& model) {
     }
     drawQueryRow(model);
     if (const auto* r = loc.result()) {
-      const recognition::Map& map = *loc.resultMap();
       ImGui::TextColored(r->known ? ImVec4(0.45f, 0.85f, 0.5f, 1.f) : accentColor(), "%s",
                          r->known ? "KNOWN" : "UNKNOWN");
       ImGui::SameLine();
       ImGui::TextWrapped("%s  [%s; %d hypotheses, %.0f + %.0f ms]", r->decision.c_str(),
                          loc.outcome()->query_name.c_str(), r->generated, loc.outcome()->processing_ms,
                          r->times.total_ms);
-      (void)map;
       const float left_w = std::min(390.f, ImGui::GetContentRegionAvail().x * 0.42f);
       ImGui::BeginChild("##ranked", ImVec2(left_w, 0), false);
       drawRanked(loc);
@@ -246,10 +262,7 @@ void LocalisePanel::drawRanked(StudioLocalize& loc) {
     ImGui::TableSetColumnIndex(2);
     ImGui::Text("%.1f", h.score);
     ImGui::TableSetColumnIndex(3);
-    ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ImVec4(0.85f, 0.65f, 0.15f, 1.f));
-    ImGui::ProgressBar(float(h.posterior), ImVec2(-1, ImGui::GetTextLineHeight()),
-                       printf1("%.3f", h.posterior).c_str());
-    ImGui::PopStyleColor();
+    posteriorBar(h.posterior, ImGui::GetContentRegionAvail().x);
     ImGui::TableSetColumnIndex(4);
     ImGui::TextColored(dimTextColor(), "%d", h.generated_rank + 1);
     if (truth) {
@@ -266,10 +279,12 @@ void LocalisePanel::drawTerms(const StudioLocalize& loc) {
   const recognition::Map& map = *loc.resultMap();
   const auto& M = map.models[size_t(h->model)];
   const Eigen::Vector3d t = h->T_model_query.translation();
-  ImGui::TextColored(dimTextColor(), "%s: %.1f nats = %zu surfaces + %zu lines%s; |t| %.2f m; seeds q(%d,%d)->m(%d,%d)",
+  ImGui::PushStyleColor(ImGuiCol_Text, dimTextColor());
+  ImGui::TextWrapped("%s: %.1f nats from %zu surfaces + %zu lines%s; |t| %.2f m; seeds query S%d,S%d -> model S%d,S%d",
                      modelLabel(map, h->model).c_str(), h->score, h->surfaces.size(), h->lines.size(),
                      h->free_space_llr != 0 ? printf1(" %.0f free space", h->free_space_llr).c_str() : "",
                      t.norm(), h->seed_query[0], h->seed_query[1], h->seed_model[0], h->seed_model[1]);
+  ImGui::PopStyleColor();
   float max_abs = 1;
   for (const auto* v : {&h->surfaces, &h->lines})
     for (const FeatureMatch& m : *v)
@@ -278,13 +293,13 @@ void LocalisePanel::drawTerms(const StudioLocalize& loc) {
                                 ImGuiTableFlags_BordersInnerV;
   if (!ImGui::BeginTable("##terms", 8, flags)) return;
   ImGui::TableSetupScrollFreeze(0, 1);
-  ImGui::TableSetupColumn("query", ImGuiTableColumnFlags_WidthFixed, 58);
-  ImGui::TableSetupColumn("model", ImGuiTableColumnFlags_WidthFixed, 44);
-  ImGui::TableSetupColumn("LLR", ImGuiTableColumnFlags_WidthFixed, 90);
-  ImGui::TableSetupColumn("direction", ImGuiTableColumnFlags_WidthFixed, 70);
-  ImGui::TableSetupColumn("position", ImGuiTableColumnFlags_WidthFixed, 70);
-  ImGui::TableSetupColumn("descr.", ImGuiTableColumnFlags_WidthFixed, 50);
-  ImGui::TableSetupColumn("Mahal2 d/p", ImGuiTableColumnFlags_WidthFixed, 74);
+  ImGui::TableSetupColumn("query", ImGuiTableColumnFlags_WidthFixed, 52);
+  ImGui::TableSetupColumn("model", ImGuiTableColumnFlags_WidthFixed, 38);
+  ImGui::TableSetupColumn("LLR", ImGuiTableColumnFlags_WidthFixed, 76);
+  ImGui::TableSetupColumn("normal", ImGuiTableColumnFlags_WidthFixed, 58);
+  ImGui::TableSetupColumn("offset", ImGuiTableColumnFlags_WidthFixed, 58);
+  ImGui::TableSetupColumn("descr", ImGuiTableColumnFlags_WidthFixed, 38);
+  ImGui::TableSetupColumn("Mahal2", ImGuiTableColumnFlags_WidthFixed, 66);
   ImGui::TableSetupColumn("h", ImGuiTableColumnFlags_WidthStretch);
   ImGui::TableHeadersRow();
   auto row = [&](const FeatureMatch& m, bool surface, int k) {
@@ -310,11 +325,11 @@ void LocalisePanel::drawTerms(const StudioLocalize& loc) {
                         M.surfaces[size_t(m.model)].label.empty() ? "" : ", ",
                         M.surfaces[size_t(m.model)].label.c_str());
     ImGui::TableSetColumnIndex(2);
-    llrBar(m.llr(), max_abs, 86);
+    llrBar(m.llr(), max_abs, 76);
     ImGui::TableSetColumnIndex(3);
-    llrBar(m.direction_llr, max_abs, 66);
+    llrBar(m.direction_llr, max_abs, 58);
     ImGui::TableSetColumnIndex(4);
-    llrBar(m.position_llr, max_abs, 66);
+    llrBar(m.position_llr, max_abs, 58);
     ImGui::TableSetColumnIndex(5);
     ImGui::Text("%+.1f", m.descriptor_llr);
     ImGui::TableSetColumnIndex(6);
@@ -335,8 +350,11 @@ void LocalisePanel::drawImages(const StudioLocalize& loc) {
   const float caption_h = ImGui::GetTextLineHeightWithSpacing();
   const float w = (avail.x - ImGui::GetStyle().ItemSpacing.x) * 0.5f;
   const float ih = std::max(40.f, avail.y - caption_h - 4);
+  const float x0 = ImGui::GetCursorPosX();
   auto show = [&](const render::Texture2D* tex, const char* caption, const char* missing) {
     ImGui::BeginGroup();
+    ImGui::PushClipRect(ImGui::GetCursorScreenPos(),
+                        ImVec2(ImGui::GetCursorScreenPos().x + w, ImGui::GetCursorScreenPos().y + avail.y), true);
     float dw = w, dh = ih;
     if (tex && tex->width() > 0) {
       const float aspect = float(tex->height()) / float(tex->width());
@@ -351,10 +369,11 @@ void LocalisePanel::drawImages(const StudioLocalize& loc) {
       ImGui::Dummy(ImVec2(dw, dh));
     }
     ImGui::TextColored(dimTextColor(), "%s", caption);
+    ImGui::PopClipRect();
     ImGui::EndGroup();
   };
-  show(query_tex_.get(), ("query " + loc.outcome()->query_name).c_str(), "no query image");
-  ImGui::SameLine();
+  show(query_tex_.get(), ("query " + loc.outcome()->query.name).c_str(), "no query image");
+  ImGui::SameLine(x0 + w + ImGui::GetStyle().ItemSpacing.x);
   show(model_tex_.get(), h ? ("model " + modelLabel(map, h->model)).c_str() : "model", "the model has no thumbnail");
 }
 
@@ -367,14 +386,21 @@ void LocalisePanel::drawSimilarity(const StudioLocalize& loc) {
   const size_t nq = q.surfaces.size(), nm = M.surfaces.size();
   if (nq == 0 || nm == 0 || sim.size() != nq * nm)
     return ImGui::TextColored(dimTextColor(), "No surfaces to compare.");
-  ImGui::TextColored(dimTextColor(), "Descriptor similarity h: query surfaces (rows) x model surfaces (columns); "
-                                     "matched pairs outlined");
+  ImGui::PushStyleColor(ImGuiCol_Text, dimTextColor());
+  ImGui::TextWrapped("Descriptor similarity h: query surfaces (rows) x model surfaces (columns); matched pairs "
+                     "outlined in their colour.");
+  ImGui::PopStyleColor();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   const float label_w = 26.f;
-  const float cell = std::clamp(std::min((avail.x - label_w - 70) / float(nm), (avail.y - 20) / float(nq)), 3.f, 22.f);
+  const float cell =
+      std::clamp(std::min((avail.x - label_w - 70) / float(nm), (avail.y - 8 - ImGui::GetTextLineHeight()) / float(nq)),
+                 3.f, 22.f);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p0 = ImGui::GetCursorScreenPos();
-  const ImVec2 o(p0.x + label_w, p0.y + 2);
+  const float top_h = ImGui::GetTextLineHeight();
+  const ImVec2 o(p0.x + label_w, p0.y + top_h + 2);
+  for (size_t j = 0; j < nm; j += 5)
+    dl->AddText(ImVec2(o.x + j * cell, p0.y), ImGui::GetColorU32(dimTextColor()), std::to_string(j).c_str());
   int hover_i = -1, hover_j = -1;
   const ImVec2 mouse = ImGui::GetIO().MousePos;
   for (size_t i = 0; i < nq; ++i)
@@ -400,7 +426,7 @@ void LocalisePanel::drawSimilarity(const StudioLocalize& loc) {
                       heatColor(s / 19.f));
   dl->AddText(ImVec2(lx + 16, o.y - 2), ImGui::GetColorU32(dimTextColor()), "1");
   dl->AddText(ImVec2(lx + 16, o.y + lh - ImGui::GetTextLineHeight()), ImGui::GetColorU32(dimTextColor()), "0");
-  ImGui::Dummy(ImVec2(label_w + nm * cell + 60, nq * cell + 4));
+  ImGui::Dummy(ImVec2(label_w + nm * cell + 60, top_h + nq * cell + 4));
   if (hover_i >= 0 && ImGui::IsWindowHovered()) {
     const float v = sim[size_t(hover_i) * nm + size_t(hover_j)];
     ImGui::SetTooltip("query S%d x model S%d: h %s", hover_i, hover_j, v < 0 ? "- (no histogram)" : printf1("%.2f", v).c_str());
@@ -417,17 +443,21 @@ void LocalisePanel::drawTruth(StudioLocalize& loc) {
     return;
   }
   const auto& g = *o.truth;
-  if (g.fchi > 0)
-    ImGui::Text("First correct hypothesis: rank %d. Best hypothesis off by %.2f m, %.1f deg.", g.fchi, g.top_error_m,
-                g.top_error_deg);
-  else
-    ImGui::TextColored(errorColor(), "No ranked hypothesis is correct (0.2 m, 10 deg). Best off by %.2f m, %.1f deg.",
+  if (g.fchi > 0) {
+    ImGui::TextWrapped("First correct hypothesis: rank %d. Best hypothesis off by %.2f m, %.1f deg.", g.fchi,
                        g.top_error_m, g.top_error_deg);
+  } else {
+    ImGui::PushStyleColor(ImGuiCol_Text, errorColor());
+    ImGui::TextWrapped("No ranked hypothesis is correct (0.2 m, 10 deg). Best off by %.2f m, %.1f deg.",
+                       g.top_error_m, g.top_error_deg);
+    ImGui::PopStyleColor();
+  }
   if (g.expected_model < 0) {
     ImGui::TextWrapped("No local model is within 0.5 m and 30 deg of the query: it is not at a mapped place "
                        "(\"unknown\" is the right answer).");
     return;
   }
+  ImGui::AlignTextToFramePadding();
   ImGui::Text("Should have won: %s (%.2f m, %.0f deg away), %s", modelLabel(map, g.expected_model).c_str(),
               g.expected_distance_m, g.expected_angle_deg,
               g.expected_rank > 0 ? printf1("ranked %.0f", g.expected_rank).c_str() : "not ranked");
@@ -438,11 +468,15 @@ void LocalisePanel::drawTruth(StudioLocalize& loc) {
   }
   if (!o.expected) return;
   const auto& ex = *o.expected;
-  ImGui::Text("At the ground-truth pose it scores %.1f nats (best: %.1f): %d of %zu surfaces, %d of %zu lines match.",
+  ImGui::TextWrapped("At the ground-truth pose it scores %.1f nats (best: %.1f): %d of %zu surfaces, %d of %zu lines match.",
               ex.scored.score, o.result.score, ex.matchedSurfaces(), ex.surfaces.size(), ex.matchedLines(),
               ex.lines.size());
   checkbox("Failed only", &failed_only_);
   tooltip("Hide the features that matched");
+  if (failed_only_ && ex.matchedSurfaces() == int(ex.surfaces.size()) && ex.matchedLines() == int(ex.lines.size())) {
+    ImGui::TextColored(dimTextColor(), "Every feature of it matched.");
+    return;
+  }
   const ImGuiTableFlags flags = ImGuiTableFlags_RowBg | ImGuiTableFlags_ScrollY | ImGuiTableFlags_SizingFixedFit |
                                 ImGuiTableFlags_BordersInnerV;
   if (!ImGui::BeginTable("##fates", 3, flags)) return;
@@ -460,7 +494,7 @@ void LocalisePanel::drawTruth(StudioLocalize& loc) {
       ImGui::TableSetColumnIndex(1);
       ImGui::TextColored(fateColor(f.fate), "%s", recognition::featureFateName(f.fate));
       ImGui::TableSetColumnIndex(2);
-      ImGui::TextUnformatted(f.why.c_str());
+      ImGui::TextWrapped("%s", f.why.c_str());
     }
   };
   rows(ex.surfaces, "S");

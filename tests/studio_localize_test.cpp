@@ -322,6 +322,33 @@ TEST(StudioLocalize, ExplainNamesTheGateAPerturbedPoseFails) {
     GTEST_SKIP() << "EGL unavailable: " << e.what(); \
   }
 
+// As studio_map_gltest.cpp's golden check: llvmpipe is deterministic, so
+// only a real change of the panel moves these. FACET_UPDATE_GOLDEN=1 rewrites.
+void expectMatchesGolden(const cv::Mat& actual, const std::string& name) {
+  const fs::path golden_path = fs::path(FACET_GOLDEN_DIR) / name;
+  if (std::getenv("FACET_UPDATE_GOLDEN")) {
+    ASSERT_TRUE(cv::imwrite(golden_path.string(), actual));
+    GTEST_SKIP() << "golden written to " << golden_path << "; look at it before committing";
+  }
+  const cv::Mat golden = cv::imread(golden_path.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(golden.empty()) << "missing golden " << golden_path;
+  ASSERT_EQ(golden.size(), actual.size());
+  cv::Mat diff, gray;
+  cv::absdiff(actual, golden, diff);
+  const cv::Scalar mean = cv::mean(diff);
+  const double mean_abs = (mean[0] + mean[1] + mean[2]) / 3.0;
+  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
+  const double big_fraction = double(cv::countNonZero(gray > 40)) / double(gray.total());
+  if (mean_abs > 0.5 || big_fraction > 0.005) {
+    fs::create_directories(FACET_GLTEST_OUT);
+    const std::string stem = std::string(FACET_GLTEST_OUT) + "/" + fs::path(name).stem().string();
+    cv::imwrite(stem + ".actual.png", actual);
+    cv::imwrite(stem + ".diff.png", diff * 4);
+  }
+  EXPECT_LE(mean_abs, 0.5) << "see " << FACET_GLTEST_OUT;
+  EXPECT_LE(big_fraction, 0.005) << "see " << FACET_GLTEST_OUT;
+}
+
 TEST(StudioLocalizeGl, PanelShowsTheResult) {
   NEED_KITCHEN();
   StudioModel model;
@@ -353,6 +380,8 @@ TEST(StudioLocalizeGl, PanelShowsTheResult) {
   cv::Mat amber;
   cv::inRange(shot(tile), cv::Scalar(0, 130, 190), cv::Scalar(80, 190, 240), amber);
   EXPECT_GT(cv::countNonZero(amber), 100) << "no posterior bars";
+  // The ranked table and the terms (no timings there: they vary per run).
+  expectMatchesGolden(shot(cv::Rect(336, 130, 940, 300)).clone(), "studio_localise_ranked.png");
 }
 
 TEST(StudioLocalizeGl, EveryDetailTabDraws) {

@@ -249,14 +249,20 @@ void LocalisePanel::drawRanked(StudioLocalize& loc) {
   ImGui::TableSetupColumn("gen", ImGuiTableColumnFlags_WidthFixed, 30);
   if (truth) ImGui::TableSetupColumn("GT", ImGuiTableColumnFlags_WidthFixed, 22);
   ImGui::TableHeadersRow();
+  // Keys and buttons can move the selection off the visible rows: follow it.
+  const bool scroll_to_selected = scrolled_version_ != loc.version();
+  scrolled_version_ = loc.version();
   for (size_t i = 0; i < r.ranked.size(); ++i) {
     const Hypothesis& h = r.ranked[i];
     ImGui::TableNextRow();
     ImGui::TableSetColumnIndex(0);
     const std::string label = std::to_string(i + 1) + "##rank" + std::to_string(i);
+    // The selected row in the accent colour (the theme's header grey is too faint for "this one").
+    ImGui::PushStyleColor(ImGuiCol_Header, ImVec4(0.55f, 0.43f, 0.10f, 0.55f));
     if (selectable(label.c_str(), int(i) == loc.selectedIndex(), ImGuiSelectableFlags_SpanAllColumns))
       loc.select(int(i));
-    if (int(i) == loc.selectedIndex() && loc.version() != 0) ImGui::SetItemDefaultFocus();
+    ImGui::PopStyleColor();
+    if (int(i) == loc.selectedIndex() && scroll_to_selected) ImGui::SetScrollHereY(0.5f);
     ImGui::TableSetColumnIndex(1);
     ImGui::TextUnformatted(modelLabel(map, h.model).c_str());
     ImGui::TableSetColumnIndex(2);

@@ -38,6 +38,7 @@ class LocalisePanel {
   int shown_tab_ = -1;  // the detail tab visible in the last frame
   std::unique_ptr<render::Texture2D> query_tex_, model_tex_;
   uint64_t uploaded_version_ = ~uint64_t(0);
+  uint64_t scrolled_version_ = ~uint64_t(0);  // the ranked table followed this selection
 };
 
 }  // namespace facet::ui

@@ -7,6 +7,9 @@ include(GoogleTest)
 
 file(GLOB FACET_CPU_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 list(FILTER FACET_CPU_TEST_SOURCES EXCLUDE REGEX "_gltest\\.cpp$")
+# Facet Studio's model tests (studio_*_test.cpp) need facet_ui: they are part
+# of studio_gltest (studio_gltests.cmake).
+list(FILTER FACET_CPU_TEST_SOURCES EXCLUDE REGEX "/studio_[a-z_]*_test\\.cpp$")
 list(SORT FACET_CPU_TEST_SOURCES)
 
 foreach(src IN LISTS FACET_CPU_TEST_SOURCES)

@@ -94,6 +94,8 @@ ImU32 heatColor(float h) {
   return IM_COL32(int(std::clamp(r, 0.f, 255.f)), int(g), int(std::clamp(b, 0.f, 255.f)), 255);
 }
 
+void queryImageTooltip(const StudioLocalize& loc, ImVec2 p0, ImVec2 size);
+
 }  // namespace
 
 LocalisePanel::LocalisePanel() = default;
@@ -365,8 +367,10 @@ void LocalisePanel::drawImages(const StudioLocalize& loc) {
     if (tex && tex->width() > 0) {
       const float aspect = float(tex->height()) / float(tex->width());
       dh = std::min(ih, w * aspect), dw = dh / aspect;
+      const ImVec2 p0 = ImGui::GetCursorScreenPos();
       ImGui::Image(texId(*tex), ImVec2(dw, dh), ImVec2(0, 0), ImVec2(1, 1), ImVec4(1, 1, 1, 1),
                    ImVec4(0.3f, 0.32f, 0.36f, 1.f));
+      if (tex == query_tex_.get() && ImGui::IsItemHovered()) queryImageTooltip(loc, p0, ImVec2(dw, dh));
     } else {
       dh = std::min(ih, w * 0.75f);
       const ImVec2 p0 = ImGui::GetCursorScreenPos();
@@ -382,6 +386,35 @@ void LocalisePanel::drawImages(const StudioLocalize& loc) {
   ImGui::SameLine(x0 + w + ImGui::GetStyle().ItemSpacing.x);
   show(model_tex_.get(), h ? ("model " + modelLabel(map, h->model)).c_str() : "model", "the model has no thumbnail");
 }
+
+namespace {
+
+// Which query surface is under the mouse, and what it matched.
+void queryImageTooltip(const StudioLocalize& loc, ImVec2 p0, ImVec2 size) {
+  const LocalizeOutcome& o = *loc.outcome();
+  if (o.labels.empty()) return;
+  const ImVec2 m = ImGui::GetIO().MousePos;
+  const int u = std::clamp(int((m.x - p0.x) / size.x * o.labels.cols), 0, o.labels.cols - 1);
+  const int v = std::clamp(int((m.y - p0.y) / size.y * o.labels.rows), 0, o.labels.rows - 1);
+  const int segment = o.labels.at<int>(v, u);
+  if (segment < 0) return;
+  const auto it = std::find(o.surface_segment.begin(), o.surface_segment.end(), segment);
+  if (it == o.surface_segment.end()) {
+    ImGui::SetTooltip("segment %d: not among the query's most informative surfaces", segment);
+    return;
+  }
+  const int q = int(it - o.surface_segment.begin());
+  const Hypothesis* h = loc.selectedHypothesis();
+  if (h)
+    for (const FeatureMatch& fm : h->surfaces)
+      if (fm.query == q) {
+        ImGui::SetTooltip("query S%d -> model S%d, LLR %.1f nats", q, fm.model, fm.llr());
+        return;
+      }
+  ImGui::SetTooltip("query S%d: unmatched under this hypothesis", q);
+}
+
+}  // namespace
 
 void LocalisePanel::drawSimilarity(const StudioLocalize& loc) {
   const Hypothesis* h = loc.selectedHypothesis();

@@ -201,6 +201,33 @@ TEST(StudioLocalize, NearbyFrameNamesTheModelThatShouldWin) {
   EXPECT_GT(o.expected->matchedSurfaces(), 3);
 }
 
+TEST(StudioLocalize, QueryAwayFromEveryMappedPlaceHasNoExpectedModel) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  // The first frame whose camera is more than a metre from every map frame's.
+  const Recording& rec = *model.recording();
+  long far = -1;
+  for (size_t f = 0; f < rec.size() && far < 0; f += 10) {
+    if (!rec.info(f).T_world_camera) continue;
+    bool away = true;
+    for (int m : kMapFrames)
+      away = away && (rec.info(size_t(m)).T_world_camera->translation() - rec.info(f).T_world_camera->translation()).norm() > 1.0;
+    if (away) far = long(f);
+  }
+  if (far < 0) GTEST_SKIP() << "no frame of the recording is a metre away from the map frames";
+  model.setFrame(far);
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  ASSERT_TRUE(loc.hasResult()) << loc.lastMessage();
+  const LocalizeOutcome& o = *loc.outcome();
+  ASSERT_TRUE(o.truth.has_value());
+  EXPECT_EQ(o.truth->expected_model, -1) << "frame " << far;
+  EXPECT_EQ(o.truth->fchi, 0) << "no hypothesis can be correct at an unmapped place";
+  EXPECT_FALSE(o.expected.has_value());
+}
+
 TEST(StudioLocalize, ParameterChangeAsksForARerun) {
   NEED_KITCHEN();
   StudioModel model;

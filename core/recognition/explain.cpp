@@ -29,12 +29,14 @@ bool inQueryView(const DepthThumbnail& D, const Eigen::Vector3d& p_query) {
   return u >= 0 && v >= 0 && u < D.width && v < D.height;
 }
 
-// How far a pair got through the tests (higher: further).
-int stageOf(detail::PairGate g) {
+// How far a pair got through the tests (higher: further), in the order
+// scoring.cpp applies them: surfaces direction, offset, normal covariance,
+// overlap; lines direction, overlap, direction covariance, position.
+int stageOf(detail::PairGate g, bool line) {
   switch (g) {
     case detail::PairGate::kDirection: return 0;
-    case detail::PairGate::kOverlap: return 1;  // lines test overlap before the covariances
     case detail::PairGate::kOffset: return 1;
+    case detail::PairGate::kOverlap: return line ? 1 : 3;
     case detail::PairGate::kDirectionMahal: return 2;
     case detail::PairGate::kPosition: return 3;
     case detail::PairGate::kPass: return 4;
@@ -187,7 +189,7 @@ PoseExplanation explainPose(const Map& map, int model, const LocalModel& query, 
       const detail::PairGate g = detail::surfacePairGate(o, Q.surfaces[i], ms, R, t, &fm);
       const double angle = std::acos(std::clamp((R * Q.surfaces[i].n).dot(ms.n), -1.0, 1.0)) / kDeg;
       best_angle = std::min(best_angle, angle);
-      int stage = stageOf(g);
+      int stage = stageOf(g, false);
       float h = -1;
       if (g == detail::PairGate::kPass) {
         if (Q.surfaces[i].descriptor && ms.descriptor) h = descriptors::similarity(*Q.surfaces[i].descriptor, *ms.descriptor);
@@ -275,7 +277,7 @@ PoseExplanation explainPose(const Map& map, int model, const LocalModel& query, 
       fm.query = int(i), fm.model = int(j);
       const detail::PairGate g = detail::linePairGate(o, Q.lines[i], ml, R, t, &fm);
       best_angle = std::min(best_angle, std::acos(std::min(1.0, std::abs((R * Q.lines[i].u).dot(ml.u)))) / kDeg);
-      int stage = stageOf(g);
+      int stage = stageOf(g, true);
       if (g == detail::PairGate::kPass && fm.llr() > 0) stage = 5;
       const double llr = g == detail::PairGate::kPass ? fm.llr() : -fm.direction_mahal2 - fm.position_mahal2;
       if (stage > best_stage || (stage == best_stage && llr > best_llr)) {

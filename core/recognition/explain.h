@@ -101,9 +101,10 @@ struct PoseExplanation {
 PoseExplanation explainPose(const Map& map, int model, const LocalModel& query, const Eigen::Isometry3d& T_model_query,
                             const RecognizerOptions& options);
 
-// Descriptor similarity h (the recogniser's: descriptors::similarity, 1
-// when either surface has no histogram) of every query surface x model
-// surface, row-major (query rows); -1 where either has no histogram.
+// Descriptor similarity h (descriptors::similarity, as the recogniser
+// computes it) of every query surface x model surface, row-major (query
+// rows); -1 where either has no histogram (the recogniser then uses 1:
+// such a pair is never pruned).
 std::vector<float> similarityMatrix(const LocalModel& query, const LocalModel& model);
 
 }  // namespace facet::recognition

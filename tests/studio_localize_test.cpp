@@ -299,6 +299,30 @@ TEST(StudioLocalize, QueryFromAnotherCameraOrWithoutDepthIsRefused) {
   EXPECT_TRUE(loc.hasResult()) << loc.lastMessage();
 }
 
+TEST(StudioLocalize, ExplainAgreesWithTheRecogniserAtItsOwnPoses) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  model.setFrame(kQueryFrame + 15);
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  const LocalizeOutcome& o = *loc.outcome();
+  const auto ro = recognition::recognizerOptionsFromParams(model.params());
+  for (size_t k = 0; k < std::min<size_t>(3, o.result.ranked.size()); ++k) {
+    const auto& h = o.result.ranked[k];
+    const auto ex = recognition::explainPose(*o.map, h.model, o.query, h.T_model_query, ro);
+    EXPECT_NEAR(ex.scored.score, h.score, 1e-6 * std::max(1.0, std::abs(h.score))) << "rank " << k + 1;
+    EXPECT_EQ(ex.matchedSurfaces(), int(h.surfaces.size())) << "rank " << k + 1;
+    EXPECT_EQ(ex.matchedLines(), int(h.lines.size())) << "rank " << k + 1;
+    for (const auto& m : h.surfaces) {
+      ASSERT_LT(size_t(m.model), ex.surfaces.size());
+      EXPECT_EQ(ex.surfaces[size_t(m.model)].fate, recognition::FeatureFate::kMatched);
+      EXPECT_EQ(ex.surfaces[size_t(m.model)].query, m.query);
+    }
+  }
+}
+
 TEST(StudioLocalize, ExplainNamesTheGateAPerturbedPoseFails) {
   NEED_KITCHEN();
   StudioModel model;
@@ -450,6 +474,25 @@ TEST(StudioLocalizeGl, EveryDetailTabDraws) {
       EXPECT_GT(cv::countNonZero(hit.colRange(half, detail.width)), 50) << "model picture has no first-pair colour";
     }
   }
+}
+
+// Before any localisation: the buttons are there (scripts click them by
+// name) and the panel says what to do; saved as studio-localise-empty.png.
+TEST(StudioLocalizeGl, EmptyPanelOffersTheQuerySources) {
+  StudioModel model;
+  model.view().right = RightPanel::Localise;
+  StudioOptions o;
+  o.backend = "egl";
+  o.frames = 3;
+  o.capture_last_frame = true;
+  RUN_HEADLESS_OR_SKIP(r, model, o);
+#ifdef FACET_GLTEST_OUT
+  fs::create_directories(FACET_GLTEST_OUT);
+  cv::imwrite((fs::path(FACET_GLTEST_OUT) / "studio-localise-empty.png").string(), r.last_frame_bgr);
+#endif
+  EXPECT_NE(findScriptTarget("Localise/Localise this frame"), nullptr);
+  EXPECT_NE(findScriptTarget("Localise/Localise file"), nullptr);
+  EXPECT_EQ(findScriptTarget("Localise/Next >"), nullptr) << "no result: no stepping";
 }
 
 // Saved for a look (studio-localise-nearby-truth.png): the ground-truth tab

@@ -189,7 +189,11 @@ void LocalisePanel::drawQueryRow(StudioModel& model) {
   ImGui::BeginDisabled(busy || !model.frame() || !model.map().hasMap());
   if (button("Localise this frame")) loc.localizeCurrentFrame(model);
   ImGui::EndDisabled();
-  tooltip("Recognise the place of the studio's current frame in the open map, with the session's parameters");
+  tooltip(!model.map().hasMap() ? "Open a map first (Map tab): there is nothing to localise against"
+          : !model.frame()      ? "Open a recording first (Recording tab): there is no current frame"
+          : busy                ? "Busy: another job is running"
+                                : "Recognise the place of the studio's current frame in the open map, with the "
+                                  "session's parameters");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(std::max(120.f, ImGui::GetContentRegionAvail().x - 240.f));
   const bool enter = ImGui::InputTextWithHint("##query path", "or a recording folder / depth image", &path_,
@@ -198,7 +202,9 @@ void LocalisePanel::drawQueryRow(StudioModel& model) {
   ImGui::BeginDisabled(busy || !model.map().hasMap());
   if (button("Localise file") || (enter && !busy)) loc.localizeFile(model, path_, model.requestedOptions());
   ImGui::EndDisabled();
-  tooltip("Open the path (with the Recording tab's calibration and format) and localise its first frame");
+  tooltip(!model.map().hasMap() ? "Open a map first (Map tab): there is nothing to localise against"
+                                : "Open the path (with the Recording tab's calibration and format) and localise its "
+                                  "first frame");
   ImGui::SameLine();
   ImGui::BeginDisabled(!loc.hasResult() || busy);
   if (button("Rerun")) loc.rerun(model);

@@ -265,6 +265,15 @@ TEST(StudioLocalize, RefusalsSayWhyAndKeepTheResult) {
   EXPECT_EQ(loc.outcome(), shown);
   EXPECT_FALSE(loc.localizeFile(model, ""));
   EXPECT_EQ(loc.outcome(), shown);
+  // A parameter change reruns the shown result's query, not the failed one.
+  ASSERT_TRUE(model.setParam("recognition.min_score", 31));
+  ASSERT_TRUE(loc.needsRerun(model));
+  ASSERT_TRUE(loc.rerun(model));
+  model.jobs().wait();
+  EXPECT_FALSE(loc.lastFailed()) << loc.lastMessage();
+  EXPECT_NE(loc.outcome(), shown);
+  EXPECT_EQ(loc.outcome()->query.name, "frame-000120");
+  EXPECT_FALSE(loc.needsRerun(model));
 }
 
 TEST(StudioLocalize, QueryFromAnotherCameraOrWithoutDepthIsRefused) {

@@ -105,13 +105,13 @@ bool StudioLocalize::localizeFile(StudioModel& model, const fs::path& path, cons
 }
 
 bool StudioLocalize::rerun(StudioModel& model) {
-  if (!last_query_) return fail("nothing localised yet");
+  if (!shown_query_) return fail("nothing localised yet");
   if (!model.map().hasMap()) return fail("the map was closed: nothing to localise against");
-  return start(model, last_query_);
+  return start(model, shown_query_);
 }
 
 bool StudioLocalize::needsRerun(const StudioModel& model) const {
-  if (!outcome_ || !last_query_ || model.jobs().busy() || !model.map().hasMap()) return false;
+  if (!outcome_ || !shown_query_ || model.jobs().busy() || !model.map().hasMap()) return false;
   return params_version_ != model.paramsVersion() || map_version_ != model.map().version();
 }
 
@@ -121,6 +121,9 @@ bool StudioLocalize::running(const StudioModel& model) const {
 
 bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> query) {
   if (model.jobs().busy()) return fail("busy: " + model.jobs().title() + " is running");
+  // Attempted versions: a rerun that fails is not retried every UI frame.
+  params_version_ = model.paramsVersion();
+  map_version_ = model.map().version();
   std::shared_ptr<const Map> map;
   recognition::RecognizerOptions ro;
   recognition::FrameProcessorOptions po;
@@ -134,10 +137,6 @@ bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> quer
   if (map->models.empty()) return fail("the map has no local models: nothing to recognise");
   po.depth_thumbnail = true;  // the free-space test
   po.map_extras = true;       // the query's outlines, for drawing
-  // Attempted versions: a rerun that fails is not retried every UI frame.
-  params_version_ = model.paramsVersion();
-  map_version_ = model.map().version();
-  last_query_ = query;
   auto work = [this, query, map, ro, po](JobProgress& progress) -> JobRunner::Finish {
     try {
       auto out = std::make_shared<LocalizeOutcome>();
@@ -186,8 +185,9 @@ bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> quer
           out->expected = recognition::explainPose(
               *map, e, out->query, map->models[size_t(e)].T_map_model.inverse() * *out->T_map_query_gt, ro);
       }
-      return [this, out]() -> std::string {
+      return [this, out, query]() -> std::string {
         outcome_ = out;
+        shown_query_ = query;
         selected_ = 0;
         ++version_;
         const auto& r = out->result;
@@ -222,6 +222,7 @@ void StudioLocalize::select(int rank) {
 
 void StudioLocalize::clear() {
   outcome_.reset();
+  shown_query_.reset();
   selected_ = 0;
   ++version_;
 }

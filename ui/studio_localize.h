@@ -67,7 +67,7 @@ class StudioLocalize {
   // and localises its first frame; checks happen on the worker, a failure
   // arrives as the job's message and leaves the shown result.
   bool localizeFile(StudioModel& model, const std::filesystem::path& path, const RecordingOptions& options = {});
-  // Localises the last query again (the parameters or the map changed).
+  // Localises the shown result's query again (the parameters or the map changed).
   bool rerun(StudioModel& model);
   // True when a result is shown, no job runs, and the session's parameters
   // or the map changed since it was computed: the panel then calls rerun().
@@ -109,7 +109,7 @@ class StudioLocalize {
   bool fail(const std::string& message);
 
   std::shared_ptr<const LocalizeOutcome> outcome_;
-  std::shared_ptr<const Query> last_query_;  // for rerun()
+  std::shared_ptr<const Query> shown_query_;  // what outcome_ answers (rerun() repeats it)
   int selected_ = 0;
   LocaliseTab tab_ = LocaliseTab::Terms;
   uint64_t version_ = 0;

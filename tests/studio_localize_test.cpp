@@ -276,6 +276,23 @@ TEST(StudioLocalize, RefusalsSayWhyAndKeepTheResult) {
   EXPECT_FALSE(loc.needsRerun(model));
 }
 
+TEST(StudioLocalize, CancelKeepsTheShownResultAndSaysSo) {
+  NEED_KITCHEN();
+  StudioModel model;
+  openKitchen(model);
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().wait();
+  const auto* shown = loc.outcome();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model));
+  model.jobs().cancel();  // before the worker's first check
+  model.jobs().wait();
+  loc.update(model);
+  if (loc.outcome() != shown) GTEST_SKIP() << "the job finished before the cancel reached it";
+  EXPECT_TRUE(loc.lastFailed());
+  EXPECT_NE(loc.lastMessage().find("cancelled"), std::string::npos) << loc.lastMessage();
+}
+
 TEST(StudioLocalize, QueryFromAnotherCameraOrWithoutDepthIsRefused) {
   NEED_KITCHEN();
   TempDir tmp;

@@ -188,6 +188,7 @@ bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> quer
       return [this, out, query]() -> std::string {
         outcome_ = out;
         shown_query_ = query;
+        pending_ = false;
         selected_ = 0;
         ++version_;
         const auto& r = out->result;
@@ -200,6 +201,7 @@ bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> quer
     } catch (const std::exception& e) {
       const std::string what = e.what();
       return [this, what]() -> std::string {
+        pending_ = false;
         fail(what);
         throw std::runtime_error(what);  // the job reports the failure too
       };
@@ -208,7 +210,17 @@ bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> quer
   if (!model.jobs().start(kJobTitle, work)) return fail(model.jobs().lastMessage());
   message_ = "localising " + query->name + " ...";
   failed_ = false;
+  pending_ = true;
   return true;
+}
+
+void StudioLocalize::update(const StudioModel& model) {
+  if (!pending_ || running(model)) return;
+  // Our finish functions clear pending_: the job ended without running one
+  // (cancelled, or the work itself failed outside our catch).
+  pending_ = false;
+  message_ = model.jobs().lastMessage() + "; the shown result is the previous one";
+  failed_ = true;
 }
 
 void StudioLocalize::select(int rank) {

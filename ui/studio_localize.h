@@ -72,6 +72,9 @@ class StudioLocalize {
   // True when a result is shown, no job runs, and the session's parameters
   // or the map changed since it was computed: the panel then calls rerun().
   bool needsRerun(const StudioModel& model) const;
+  // UI thread, once per frame: notices a job of ours that ended without a
+  // result (cancelled) and says so in lastMessage().
+  void update(const StudioModel& model);
   // Selection of a ranked hypothesis (0 = the best), clamped.
   void select(int rank);
   void next() { select(selected_ + 1); }
@@ -117,6 +120,7 @@ class StudioLocalize {
   bool job_running_ = false;
   std::string message_;
   bool failed_ = false;
+  bool pending_ = false;  // our job was started and its outcome is not known yet
   mutable std::vector<float> similarity_;
   mutable uint64_t similarity_version_ = ~uint64_t(0);
 };

@@ -124,6 +124,7 @@ void LocalisePanel::uploadIfChanged(const StudioLocalize& loc) {
 
 void LocalisePanel::draw(StudioModel& model) {
   StudioLocalize& loc = model.localize();
+  loc.update(model);
   // "Results recomputed on change": the settings panel's edits and map edits.
   if (loc.needsRerun(model)) loc.rerun(model);
   if (ImGui::Begin("Localise", nullptr, kTiledPanelFlags)) {

@@ -457,8 +457,9 @@ TEST(StudioLocalizeGl, PanelShowsTheResult) {
   cv::Mat amber;
   cv::inRange(shot(tile), cv::Scalar(0, 130, 190), cv::Scalar(80, 190, 240), amber);
   EXPECT_GT(cv::countNonZero(amber), 100) << "no posterior bars";
-  // The ranked table and the terms (no timings there: they vary per run).
-  expectMatchesGolden(shot(cv::Rect(336, 130, 940, 300)).clone(), "studio_localise_ranked.png");
+  // No golden here: the numbers follow the feature extractor and the
+  // recogniser (as studio_map_gltest.cpp's 7-Scenes test); the empty panel
+  // has one (EmptyPanelOffersTheQuerySources).
 }
 
 TEST(StudioLocalizeGl, EveryDetailTabDraws) {
@@ -519,6 +520,8 @@ TEST(StudioLocalizeGl, EmptyPanelOffersTheQuerySources) {
   EXPECT_NE(findScriptTarget("Localise/Localise this frame"), nullptr);
   EXPECT_NE(findScriptTarget("Localise/Localise file"), nullptr);
   EXPECT_EQ(findScriptTarget("Localise/Next >"), nullptr) << "no result: no stepping";
+  // The Localise tile above the 3-D view (no frame times in it).
+  expectMatchesGolden(r.last_frame_bgr(cv::Rect(336, 36, 940, 390)).clone(), "studio_localise_empty.png");
 }
 
 // Saved for a look (studio-localise-nearby-truth.png): the ground-truth tab

@@ -9,6 +9,7 @@ add_library(facet_ui
   studio_model.cpp
   studio_map.cpp
   studio_builder.cpp
+  studio_localize.cpp
   studio_jobs.cpp
   script_targets.cpp
   studio_script.cpp
@@ -23,6 +24,7 @@ add_library(facet_ui
   panels/help_overlay.cpp
   panels/builder_panel.cpp
   panels/settings_panel.cpp
+  panels/localise_panel.cpp
 )
 # Debian's libimgui.a holds the GLFW and OpenGL3 backends and needs libstb
 # (stb_truetype, stb_rect_pack) to link.

@@ -20,6 +20,7 @@
 #include "ui/panels/builder_panel.h"
 #include "ui/panels/frame_panel.h"
 #include "ui/panels/help_overlay.h"
+#include "ui/panels/localise_panel.h"
 #include "ui/panels/map_panel.h"
 #include "ui/panels/recording_panel.h"
 #include "ui/panels/settings_panel.h"
@@ -145,12 +146,6 @@ void drawTabStrip(const char* id, const char* const (&labels)[N], E* current, in
   *shown = visible;
 }
 
-// Stand-in for a panel that is not built yet.
-void drawPlaceholder(const char* title, const char* what) {
-  if (ImGui::Begin(title, nullptr, kTiledPanelFlags)) ImGui::TextWrapped("%s", what);
-  ImGui::End();
-}
-
 void placeNext(const Tile& t) {
   ImGui::SetNextWindowPos(t.pos, ImGuiCond_Always);
   ImGui::SetNextWindowSize(t.size, ImGuiCond_Always);
@@ -216,6 +211,7 @@ class Session {
     builder_panel_ = std::make_unique<BuilderPanel>();
     settings_panel_ = std::make_unique<SettingsPanel>();
     frame_panel_ = std::make_unique<FramePanel>();
+    localise_panel_ = std::make_unique<LocalisePanel>();
     viewport_panel_ = std::make_unique<ViewportPanel>();
     status_.backend = ctx.backend();
     status_.gl_description = ctx.describe();
@@ -229,6 +225,7 @@ class Session {
     }
     viewport_panel_.reset();
     frame_panel_.reset();
+    localise_panel_.reset();
     ui_target_.reset();
     gl3_.reset();
   }
@@ -267,6 +264,10 @@ class Session {
       beginScriptTargetFrame();
       model_.jobs().poll();
       model_.sync();
+      // "Results recomputed on change": after a settings or map edit the shown
+      // localisation is rerun, whichever tab is open (the 3-D view shows it too).
+      model_.localize().update(model_);
+      if (model_.localize().needsRerun(model_)) model_.localize().rerun(model_);
       handleShortcuts();
       drawPanels();
       ImGui::Render();
@@ -387,9 +388,7 @@ class Session {
     placeNext(layout.right);
     switch (view.right) {
       case RightPanel::Frame: frame_panel_->draw(model_); break;
-      case RightPanel::Localise:
-        drawPlaceholder("Localise", "The localisation debugger is not built yet.");
-        break;
+      case RightPanel::Localise: localise_panel_->draw(model_); break;
     }
     placeNext(layout.viewport);
     viewport_panel_->draw(model_);
@@ -418,6 +417,7 @@ class Session {
   std::unique_ptr<SettingsPanel> settings_panel_;
   cv::Rect map_rect_;  // the map panel's tile in the last frame
   std::unique_ptr<FramePanel> frame_panel_;
+  std::unique_ptr<LocalisePanel> localise_panel_;
   std::unique_ptr<ViewportPanel> viewport_panel_;
 };
 

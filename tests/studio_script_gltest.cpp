@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <fstream>
+#include <sys/wait.h>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
@@ -17,6 +18,7 @@
 #include "ui/studio_jobs.h"
 #include "ui/studio_layout_file.h"
 #include "ui/studio_script.h"
+#include "maps/map_database.h"
 
 namespace facet::ui {
 namespace {
@@ -281,6 +283,102 @@ TEST(StudioScriptGl, MeasureReportsTheFrameTimesOfItsSection) {
   EXPECT_GT(r.measurements[0].mean_ms, 0.0);
   EXPECT_LE(r.measurements[0].median_ms, r.measurements[0].max_ms);
   EXPECT_GE(r.scenes_drawn, 20u) << "orbiting redraws the 3-D view while the mouse moves";
+}
+
+// [SECTION] the real window under Xvfb, clicked through like an operator
+
+int shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+std::string shellQuoted(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string fileText(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Starts the real facet-studio window on a virtual X display with the
+// embedded synthetic building (generated here, ~8 s), and clicks through
+// the builder (a map of the whole recording, in the background), the map
+// editor (a rename and a tag), the localisation debugger (a query of the
+// "dynamic" subset, stepping to the second hypothesis) and the glTF export;
+// then checks what landed on disk and the screenshots.
+TEST(StudioBinary, WindowUnderXvfbClickThroughBuilderAndDebugger) {
+  if (shell("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
+  TempDir tmp;
+  const fs::path facet = fs::path(FACET_STUDIO_EXE).parent_path() / "facet";
+  ASSERT_EQ(shell(shellQuoted(facet) + " synth bench --out " + shellQuoted(tmp / "synth") +
+                  " --size small --seed 1 >/dev/null 2>" + shellQuoted(tmp / "synth.txt")),
+            0)
+      << fileText(tmp / "synth.txt");
+  const fs::path out = tmp / "out";
+  fs::create_directories(out);
+  const std::string map = (out / "built.facetmap").string();
+  const std::string script =
+      "open-recording " + (tmp / "synth" / "map").string() +
+      "\n"
+      // The builder: the whole recording with the automatic keyframes, in the background.
+      "tab Builder\n"
+      "click \"Builder/Build a map from this recording\"\n"
+      "click \"Builder/out\"\n"
+      "key A ctrl\n"
+      "type \"" + map + "\"\n"
+      "key Enter\n"
+      "click \"Builder/Build map\"\n"
+      "wait-jobs 300\n"
+      "screenshot " + (out / "1-built.png").string() + "\n"
+      // The map editor: name and tag the first local model.
+      "tab Map\n"
+      "click \"Map/0\"\n"
+      "click \"Map/name\"\n"
+      "key A ctrl\n"
+      "type \"Entrance\"\n"
+      "key Enter\n"
+      "click \"Map/newtag\"\n"
+      "type \"door\"\n"
+      "key Enter\n"
+      "wait 2\n"
+      // The debugger: a query with a person and moved furniture.
+      "open-recording " + (tmp / "synth" / "queries" / "dynamic").string() + "\n"
+      "tab Localise\n"
+      "click \"Localise/Localise this frame\"\n"
+      "wait-jobs 120\n"
+      "click \"Localise/Next >\"\n"
+      "click \"Localise/Images\"\n"
+      "wait 3\n"
+      "screenshot " + (out / "2-debugger.png").string() + "\n"
+      // Export the glTF next to the map (the panel's default path).
+      "tab Map\n"
+      "click \"Map/Export glTF\"\n"
+      "wait 2\n";
+  facet::test::writeText(tmp / "click.script", script);
+  const int code = shell("xvfb-run -a -s '-screen 0 1280x800x24' " + shellQuoted(FACET_STUDIO_EXE) +
+                         " --backend window --no-layout --size 1280x800 --script " +
+                         shellQuoted(tmp / "click.script") + " --screenshot " + shellQuoted(out / "3-end.png") +
+                         " >/dev/null 2>" + shellQuoted(tmp / "err.txt"));
+  ASSERT_EQ(code, 0) << fileText(tmp / "err.txt");
+
+  // The map was built, and the operator's edits are in the file.
+  ASSERT_TRUE(fs::exists(map)) << fileText(tmp / "err.txt");
+  const recognition::Map built = maps::loadMapDatabase(map);
+  ASSERT_GE(built.models.size(), 3u);
+  EXPECT_EQ(built.models[0].name, "Entrance");
+  ASSERT_EQ(built.models[0].tags.size(), 1u);
+  EXPECT_EQ(built.models[0].tags[0], "door");
+  EXPECT_GT(fs::file_size(out / "built.gltf"), 1000u) << "the glTF export next to the map";
+  for (const char* name : {"1-built.png", "2-debugger.png", "3-end.png"}) {
+    const cv::Mat shot = cv::imread((out / name).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(shot.empty()) << name;
+    EXPECT_EQ(shot.size(), cv::Size(1280, 800)) << name;
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(shot, mean, stddev);
+    EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 30.0) << name << " looks blank";
+#ifdef FACET_GLTEST_OUT
+    fs::create_directories(FACET_GLTEST_OUT);
+    fs::copy_file(out / name, fs::path(FACET_GLTEST_OUT) / (std::string("click-through-") + name),
+                  fs::copy_options::overwrite_existing);
+#endif
+  }
 }
 
 }  // namespace

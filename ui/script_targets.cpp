@@ -7,10 +7,13 @@ namespace facet::ui {
 namespace {
 std::vector<ScriptTarget> g_current, g_previous;
 
+// "Save as##map" -> "Save as"; a hidden label ("##out") is named by its id ("out").
 std::string visibleLabel(const char* label) {
   std::string s(label);
   const size_t hash = s.find("##");
-  if (hash != std::string::npos) s.erase(hash);
+  if (hash == std::string::npos) return s;
+  if (hash == 0) return s.substr(2);
+  s.erase(hash);
   return s;
 }
 }  // namespace

@@ -5,7 +5,8 @@
 // Panels draw their buttons, tabs and checkboxes through the wrappers of
 // ui/panels/widgets.h, which call noteScriptTarget() after the widget. A
 // target's name is "<window title>/<label>" with ImGui's "##id" suffix
-// removed; a label shared by two widgets of one window keeps the first.
+// removed (a label that is only "##id" is named by the id); a label shared
+// by two widgets of one window keeps the first.
 #pragma once
 
 #include <imgui.h>

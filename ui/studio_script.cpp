@@ -277,6 +277,16 @@ bool ScriptRunner::step(ImGuiIO& io, StudioModel& model) {
       phase_ = 1;
       return false;  // hover first: ImGui needs the pointer over the item before the press
     }
+    if (phase_ == 1 && c.verb != "click-at") {
+      // Press only once the target stands still: an edit in the frame before
+      // (a message line that wraps, a row added) may have moved it.
+      const ImVec2 now = targetCentre(c.args[0]);
+      if (now.x >= 0 && (std::abs(now.x - mouse_.x) > 0.5f || std::abs(now.y - mouse_.y) > 0.5f) && ++retries_ < 10) {
+        mouse_ = now;
+        return false;
+      }
+      retries_ = 0;
+    }
     const int presses = c.verb == "double-click" ? 2 : 1;
     if (phase_ <= 2 * presses) {
       mouse_down_[0] = (phase_ % 2) == 1;

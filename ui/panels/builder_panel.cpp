@@ -97,7 +97,7 @@ void BuilderPanel::drawJob(StudioModel& model) {
 }
 
 void BuilderPanel::drawAddModel(StudioModel& model) {
-  if (!ImGui::CollapsingHeader("New local model", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  if (!collapsingHeader("New local model", ImGuiTreeNodeFlags_DefaultOpen)) return;
   const std::string why = StudioBuilder::cannotAddReason(model);
   const bool busy = model.jobs().busy();
   if (!why.empty()) errorText(why);
@@ -117,11 +117,11 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   }
   const float label_w = ImGui::CalcTextSize("Notes").x + 16.f;
   fieldLabel("Name", label_w);
-  ImGui::InputTextWithHint("##name", "the frame's name", &notes_.name);
+  inputTextWithHint("##name", "the frame's name", &notes_.name);
   fieldLabel("Tags", label_w);
-  ImGui::InputTextWithHint("##tags", "comma-separated: kitchen, sink", &notes_.tags);
+  inputTextWithHint("##tags", "comma-separated: kitchen, sink", &notes_.tags);
   fieldLabel("Notes", label_w);
-  ImGui::InputTextWithHint("##notes", "free text", &notes_.notes);
+  inputTextWithHint("##notes", "free text", &notes_.notes);
 
   ImGui::BeginDisabled(!why.empty() || busy);
   const std::string this_frame = "Add this frame (" + std::to_string(model.frameIndex()) + ")###addthis";
@@ -135,7 +135,7 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
 
   const float add_w = ImGui::CalcTextSize("Add frames").x + 2 * ImGui::GetStyle().FramePadding.x;
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - add_w - ImGui::GetStyle().ItemSpacing.x);
-  ImGui::InputTextWithHint("##framelist", "frames: 700,702 or 700-704", &frame_list_);
+  inputTextWithHint("##framelist", "frames: 700,702 or 700-704", &frame_list_);
   ImGui::SameLine();
   if (button("Add frames")) started(builder_.addFrameList(model, frame_list_, notes_));
   tooltip(
@@ -169,7 +169,7 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   if (!model.map().hasMap() || !why.empty()) {
     const float new_w = ImGui::CalcTextSize("New empty map").x + 2 * ImGui::GetStyle().FramePadding.x;
     ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - new_w - ImGui::GetStyle().ItemSpacing.x);
-    ImGui::InputText("##emptypath", &empty_map_path_);
+    inputText("##emptypath", &empty_map_path_);
     ImGui::SameLine();
     ImGui::BeginDisabled(!model.hasRecording() || busy);
     if (button("New empty map")) builder_.createEmptyMap(model, empty_map_path_, empty_replace_);
@@ -180,7 +180,7 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
 }
 
 void BuilderPanel::drawBuildMap(StudioModel& model) {
-  if (!ImGui::CollapsingHeader("Build a map from this recording")) return;
+  if (!collapsingHeader("Build a map from this recording")) return;
   const float label_w = ImGui::CalcTextSize("Keyframe move").x + 16.f;
   static const char* const kSelections[] = {"auto", "keyframes", "every", "list"};
   static const char* const kSelectionHelp[] = {"keyframes when every frame has a pose, else every N frames",
@@ -214,7 +214,7 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
   }
   if (form_.selection == "list") {
     fieldLabel("List", label_w);
-    ImGui::InputTextWithHint("##buildlist", "0,150,300 or 0-10", &frame_list_build_);
+    inputTextWithHint("##buildlist", "0,150,300 or 0-10", &frame_list_build_);
     form_.frame_list = frame_list_build_;
   } else {
     fieldLabel("Range", label_w);
@@ -229,10 +229,10 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
   form_.fuse_radius_m = std::max(0.0, form_.fuse_radius_m);
   tooltip("Selected frames this close to a local model's first camera centre are fused into it (0: never)");
   fieldLabel("Descriptor", label_w);
-  ImGui::InputText("##descriptor", &form_.descriptor);
+  inputText("##descriptor", &form_.descriptor);
   tooltip("The surfaces' colour histogram spec (HSV16S; none: no histograms)");
   fieldLabel("Output", label_w);
-  ImGui::InputText("##out", &out_path_);
+  inputText("##out", &out_path_);
   form_.out_path = out_path_;
   checkbox("Replace an existing file", &form_.replace);
   tooltip("Allow the new map to replace a file at the output path (never the open map)");
@@ -245,7 +245,7 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
 }
 
 void BuilderPanel::drawFeatures(StudioModel& model) {
-  if (!ImGui::CollapsingHeader("Features of a local model", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  if (!collapsingHeader("Features of a local model", ImGuiTreeNodeFlags_DefaultOpen)) return;
   StudioMap& map = model.map();
   if (!map.hasMap()) {
     ImGui::TextColored(dimTextColor(), "Open a map to see its local models' features.");
@@ -336,7 +336,7 @@ void BuilderPanel::drawFeatures(StudioModel& model) {
           ImGui::TableSetColumnIndex(3);
           ImGui::SetNextItemWidth(-1);
           std::string& label = labels_[{kind, int(i)}];
-          ImGui::InputTextWithHint("##label", "label", &label);
+          inputTextWithHint("##label", "label", &label);
           if (ImGui::IsItemDeactivatedAfterEdit()) {
             const std::string text = label;
             command = [&map, id, fk, i, text] { map.setFeatureLabel(id, fk, int(i), text); };

@@ -194,7 +194,7 @@ void LocalisePanel::drawQueryRow(StudioModel& model) {
                                   "session's parameters");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(std::max(120.f, ImGui::GetContentRegionAvail().x - 240.f));
-  const bool enter = ImGui::InputTextWithHint("##query path", "or a recording folder / depth image", &path_,
+  const bool enter = inputTextWithHint("##query path", "or a recording folder / depth image", &path_,
                                               ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   ImGui::BeginDisabled(busy || !model.map().hasMap());

@@ -122,12 +122,12 @@ void MapPanel::drawSelected(StudioMap& map) {
   ImGui::TextColored(dimTextColor(), "Name");
   ImGui::SameLine(label_w);
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::InputText("##name", &name_, ImGuiInputTextFlags_EnterReturnsTrue))
+  if (inputText("##name", &name_, ImGuiInputTextFlags_EnterReturnsTrue))
     command = [&map, id, this] { map.rename(id, name_); };
   tooltip("Enter renames the local model (undoable)");
 
   ImGui::TextColored(dimTextColor(), "Notes");
-  ImGui::InputTextMultiline("##notes", &notes_, ImVec2(-1, ImGui::GetTextLineHeight() * 3.2f));
+  inputTextMultiline("##notes", &notes_, ImVec2(-1, ImGui::GetTextLineHeight() * 3.2f));
   const bool notes_changed = notes_ != sel->notes;
   ImGui::BeginDisabled(!notes_changed);
   if (button("Save notes")) command = [&map, id, this] { map.setNotes(id, notes_); };
@@ -145,7 +145,7 @@ void MapPanel::drawSelected(StudioMap& map) {
     ImGui::SameLine();
   }
   ImGui::SetNextItemWidth(std::max(60.f, ImGui::GetContentRegionAvail().x));
-  if (ImGui::InputTextWithHint("##newtag", "add tag", &new_tag_, ImGuiInputTextFlags_EnterReturnsTrue) &&
+  if (inputTextWithHint("##newtag", "add tag", &new_tag_, ImGuiInputTextFlags_EnterReturnsTrue) &&
       !new_tag_.empty()) {
     command = [&map, id, this] {
       if (map.addTag(id, new_tag_)) new_tag_.clear();
@@ -214,17 +214,17 @@ void MapPanel::drawExport(StudioMap& map) {
   const float button_w = ImGui::CalcTextSize("Export glTF").x + 2 * ImGui::GetStyle().FramePadding.x;
   const float field_w = ImGui::GetContentRegionAvail().x - button_w - ImGui::GetStyle().ItemSpacing.x;
   ImGui::SetNextItemWidth(field_w);
-  ImGui::InputText("##gltf", &gltf_path_);
+  inputText("##gltf", &gltf_path_);
   ImGui::SameLine();
   if (button("Export glTF", ImVec2(button_w, 0))) map.exportGltf(gltf_path_);
   tooltip("Write every local model as glTF 2.0 (.gltf, or .glb for one binary file)");
   ImGui::SetNextItemWidth(field_w);
-  ImGui::InputText("##json", &json_path_);
+  inputText("##json", &json_path_);
   ImGui::SameLine();
   if (button("Export JSON", ImVec2(button_w, 0))) map.exportJson(json_path_);
   tooltip("Write the whole map as the lossless JSON interchange form");
   ImGui::SetNextItemWidth(field_w);
-  ImGui::InputText("##saveas", &save_path_);
+  inputText("##saveas", &save_path_);
   ImGui::SameLine();
   if (button("Save as", ImVec2(button_w, 0))) map.saveAs(save_path_);
   tooltip("Write a copy of the map (atomically) and continue editing the copy.\n"
@@ -244,7 +244,7 @@ void MapPanel::draw(StudioModel& model) {
   }
   const float open_w = ImGui::CalcTextSize("Open").x + 2 * ImGui::GetStyle().FramePadding.x;
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - open_w - ImGui::GetStyle().ItemSpacing.x);
-  bool open = ImGui::InputTextWithHint("##mappath", "/path/to/map.facetmap", &path_,
+  bool open = inputTextWithHint("##mappath", "/path/to/map.facetmap", &path_,
                                        ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::SameLine();
   open |= button("Open");
@@ -285,7 +285,7 @@ void MapPanel::draw(StudioModel& model) {
   ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::InputTextWithHint("##filter", "filter: name, id, tag, notes", &filter_)) map.setFilter(filter_);
+  if (inputTextWithHint("##filter", "filter: name, id, tag, notes", &filter_)) map.setFilter(filter_);
   tooltip("Show only local models whose name, id, tags or notes contain this (any case)");
   if (!map.lastMessage().empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, map.lastFailed() ? errorColor() : dimTextColor());

@@ -97,10 +97,10 @@ void RecordingPanel::draw(StudioModel& model) {
   ImGui::TextColored(dimTextColor(), "Folder or depth image");
   ImGui::SetNextItemWidth(-1);
   open |=
-      ImGui::InputTextWithHint("##path", "/path/to/recording", &path_, ImGuiInputTextFlags_EnterReturnsTrue);
+      inputTextWithHint("##path", "/path/to/recording", &path_, ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::TextColored(dimTextColor(), "Calibration JSON (optional)");
   ImGui::SetNextItemWidth(-1);
-  open |= ImGui::InputTextWithHint("##calibration", "e.g. assets/calibration/7scenes-kinect.json",
+  open |= inputTextWithHint("##calibration", "e.g. assets/calibration/7scenes-kinect.json",
                                    &calibration_, ImGuiInputTextFlags_EnterReturnsTrue);
   ImGui::AlignTextToFramePadding();
   ImGui::TextColored(dimTextColor(), "Format");

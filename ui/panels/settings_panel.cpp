@@ -96,7 +96,7 @@ void SettingsPanel::draw(StudioModel& model) {
       ImGui::TextColored(dimTextColor(), "%s", message_.c_str());
   }
   ImGui::SetNextItemWidth(-1);
-  ImGui::InputTextWithHint("##filter", "filter: name or description", &filter_);
+  inputTextWithHint("##filter", "filter: name or description", &filter_);
 
   std::vector<std::string> groups;
   for (const ParamSpec& spec : paramSpecs())
@@ -124,7 +124,7 @@ void SettingsPanel::drawGroup(StudioModel& model, const std::string& group) {
   for (const char* g : kOpenByDefault)
     if (group == g) flags |= ImGuiTreeNodeFlags_DefaultOpen;
   if (!needle.empty()) ImGui::SetNextItemOpen(true);  // show what the filter found
-  if (!ImGui::CollapsingHeader(header.c_str(), flags)) return;
+  if (!collapsingHeader(header.c_str(), flags)) return;
 
   std::function<void()> command;  // applied after the table, so the rows drawn stay consistent
   ImGui::PushID(group.c_str());

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
 #include <string>
 
@@ -70,6 +71,24 @@ inline bool beginTabItem(const char* label, bool* open = nullptr, ImGuiTabItemFl
   const bool visible = ImGui::BeginTabItem(label, open, flags);
   noteScriptTarget(label);
   return visible;
+}
+// Text fields: a script clicks them by name ("Builder/out" for "##out") to
+// focus them, then types.
+inline bool inputText(const char* label, std::string* text, ImGuiInputTextFlags flags = 0) {
+  const bool changed = ImGui::InputText(label, text, flags);
+  noteScriptTarget(label);
+  return changed;
+}
+inline bool inputTextWithHint(const char* label, const char* hint, std::string* text, ImGuiInputTextFlags flags = 0) {
+  const bool changed = ImGui::InputTextWithHint(label, hint, text, flags);
+  noteScriptTarget(label);
+  return changed;
+}
+inline bool inputTextMultiline(const char* label, std::string* text, const ImVec2& size = ImVec2(0, 0),
+                               ImGuiInputTextFlags flags = 0) {
+  const bool changed = ImGui::InputTextMultiline(label, text, size, flags);
+  noteScriptTarget(label);
+  return changed;
 }
 inline bool collapsingHeader(const char* label, ImGuiTreeNodeFlags flags = 0) {
   const bool open = ImGui::CollapsingHeader(label, flags);

@@ -16,6 +16,7 @@
 #include "map_samples.h"
 #include "maps/map_database.h"
 #include "render/gl_context.h"
+#include "studio_test_support.h"
 #include "test_support.h"
 #include "ui/frame_images.h"
 #include "ui/studio_app.h"
@@ -27,6 +28,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using facet::test::TempDir;
+using facet::test::expectMatchesGolden;
+using facet::test::quoted;
+using facet::test::readAll;
+using facet::test::runShell;
+using facet::test::saveForInspection;
 using recognition::LocalModel;
 using recognition::Map;
 
@@ -370,48 +376,8 @@ TEST_F(StudioBuilderKitchen, ABuildRunsToTheEndAndOpensTheMap) {
 
 // [SECTION] the panels through EGL
 
-#define RUN_HEADLESS_OR_SKIP(result, model, options) \
-  StudioRunResult result;                            \
-  try {                                              \
-    result = runStudio(model, options);              \
-  } catch (const render::RenderUnavailable& e) {     \
-    GTEST_SKIP() << "EGL unavailable: " << e.what(); \
-  }
-
 // The left column above the status bar (tileDisplay in studio_app.cpp).
 cv::Rect leftColumn(const cv::Mat& shot) { return cv::Rect(0, 0, 330, shot.rows - 40); }
-
-// As studio_map_gltest.cpp: llvmpipe is deterministic, so only a real
-// change of the panel moves these.
-void expectMatchesGolden(const cv::Mat& actual, const std::string& name) {
-  const fs::path golden_path = fs::path(FACET_GOLDEN_DIR) / name;
-  if (std::getenv("FACET_UPDATE_GOLDEN")) {
-    ASSERT_TRUE(cv::imwrite(golden_path.string(), actual));
-    GTEST_SKIP() << "golden written to " << golden_path << "; look at it before committing";
-  }
-  const cv::Mat golden = cv::imread(golden_path.string(), cv::IMREAD_COLOR);
-  ASSERT_FALSE(golden.empty()) << "missing golden " << golden_path;
-  ASSERT_EQ(golden.size(), actual.size());
-  cv::Mat diff, gray;
-  cv::absdiff(actual, golden, diff);
-  const cv::Scalar mean = cv::mean(diff);
-  const double mean_abs = (mean[0] + mean[1] + mean[2]) / 3.0;
-  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
-  const double big_fraction = double(cv::countNonZero(gray > 40)) / double(gray.total());
-  if (mean_abs > 0.5 || big_fraction > 0.005) {
-    fs::create_directories(FACET_GLTEST_OUT);
-    const std::string stem = std::string(FACET_GLTEST_OUT) + "/" + fs::path(name).stem().string();
-    cv::imwrite(stem + ".actual.png", actual);
-    cv::imwrite(stem + ".diff.png", diff * 4);
-  }
-  EXPECT_LE(mean_abs, 0.5) << "see " << FACET_GLTEST_OUT;
-  EXPECT_LE(big_fraction, 0.005) << "see " << FACET_GLTEST_OUT;
-}
-
-void saveForALook(const cv::Mat& shot, const std::string& name) {
-  fs::create_directories(FACET_GLTEST_OUT);
-  cv::imwrite((fs::path(FACET_GLTEST_OUT) / name).string(), shot);
-}
 
 TEST(StudioBuilderGl, SettingsPanelMatchesTheGolden) {
   StudioModel model;
@@ -424,7 +390,7 @@ TEST(StudioBuilderGl, SettingsPanelMatchesTheGolden) {
   o.capture_last_frame = true;
   RUN_HEADLESS_OR_SKIP(r, model, o);
   ASSERT_EQ(r.last_frame_bgr.size(), cv::Size(1280, 800));
-  saveForALook(r.last_frame_bgr, "studio-settings.png");
+  saveForInspection(r.last_frame_bgr, "studio-settings.png");
   expectMatchesGolden(r.last_frame_bgr(leftColumn(r.last_frame_bgr)).clone(), "studio_settings_panel.png");
 }
 
@@ -445,7 +411,7 @@ TEST(StudioBuilderGl, BuilderPanelWithAHandMadeMapMatchesTheGolden) {
   RUN_HEADLESS_OR_SKIP(r, model, o);
   fs::remove_all(dir);
   ASSERT_EQ(r.last_frame_bgr.size(), cv::Size(1280, 800));
-  saveForALook(r.last_frame_bgr, "studio-builder.png");
+  saveForInspection(r.last_frame_bgr, "studio-builder.png");
   expectMatchesGolden(r.last_frame_bgr(leftColumn(r.last_frame_bgr)).clone(), "studio_builder_panel.png");
 }
 
@@ -484,7 +450,7 @@ TEST(StudioBuilderGl, SevenScenesBuildInProgressBesideTheFeatureOverlay) {
   model.jobs().cancel();
   model.jobs().wait();
   ASSERT_EQ(r.last_frame_bgr.size(), cv::Size(1280, 800));
-  saveForALook(r.last_frame_bgr, "studio-builder-7scenes.png");
+  saveForInspection(r.last_frame_bgr, "studio-builder-7scenes.png");
   EXPECT_TRUE(still_running) << "the window ran while the build went on";
   EXPECT_FALSE(fs::exists(form.out_path));
   cv::Scalar mean, stddev;

@@ -16,6 +16,7 @@
 
 #include "render/gl_context.h"
 #include "render/scene_renderer.h"
+#include "studio_test_support.h"
 #include "test_support.h"
 #include "ui/frame_images.h"
 #include "ui/studio_app.h"
@@ -26,6 +27,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using facet::test::TempDir;
+using facet::test::expectMatchesGolden;
+using facet::test::quoted;
+using facet::test::readAll;
+using facet::test::runShell;
+using facet::test::saveForInspection;
 
 // [SECTION] a synthetic 7-Scenes recording: a fronto-parallel wall whose
 // depth grows 0.1 m per frame, a colour gradient, and a pose per frame.
@@ -204,15 +210,6 @@ fs::path dataDir() { return facet::test::dataDir(); }
   if (!fs::is_directory(dir))  \
   GTEST_SKIP() << "no shared data at " << (dir) << " (set FACET_DATA_DIR to run this test)"
 
-// Runs the studio headless; skips the calling test when EGL cannot start.
-#define RUN_HEADLESS_OR_SKIP(result, model, options) \
-  StudioRunResult result;                            \
-  try {                                              \
-    result = runStudio(model, options);              \
-  } catch (const render::RenderUnavailable& e) {     \
-    GTEST_SKIP() << "EGL unavailable: " << e.what(); \
-  }
-
 // Fraction of the region's pixels that differ clearly from `bg`.
 double fractionNotBackground(const cv::Mat& bgr, const cv::Rect& region, const cv::Vec3b& bg) {
   const cv::Mat roi = bgr(region & cv::Rect(0, 0, bgr.cols, bgr.rows));
@@ -229,13 +226,6 @@ cv::Vec3b sceneBackgroundBgr() {
   const Eigen::Vector3f rgb = render::DrawStyle().background_rgb * 255.f;
   return cv::Vec3b(uint8_t(std::lround(rgb.z())), uint8_t(std::lround(rgb.y())),
                    uint8_t(std::lround(rgb.x())));
-}
-
-void saveForInspection(const cv::Mat& image, const std::string& name) {
-#ifdef FACET_GLTEST_OUT
-  fs::create_directories(FACET_GLTEST_OUT);
-  cv::imwrite((fs::path(FACET_GLTEST_OUT) / name).string(), image);
-#endif
 }
 
 void expectStudioScreenshot(const fs::path& recording, const RecordingOptions& rec_options,
@@ -321,18 +311,6 @@ TEST(StudioGl, OptionsAreChecked) {
 
 // [SECTION] the real binary
 
-// Runs `command` through the shell; returns its exit code (-1 if it died).
-int runShell(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 const fs::path kStudio = FACET_STUDIO_EXE;
 

@@ -16,6 +16,7 @@
 #include "core/recognition/map_builder.h"
 #include "maps/map_database.h"
 #include "render/gl_context.h"
+#include "studio_test_support.h"
 #include "test_support.h"
 #include "ui/script_targets.h"
 #include "ui/studio_app.h"
@@ -26,6 +27,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using facet::test::TempDir;
+using facet::test::expectMatchesGolden;
+using facet::test::quoted;
+using facet::test::readAll;
+using facet::test::runShell;
+using facet::test::saveForInspection;
 
 constexpr int kMapFrames[] = {0, 60, 120, 180, 240};
 constexpr int kQueryFrame = 120;  // a map frame: its own local model must win
@@ -390,41 +396,6 @@ TEST(StudioLocalize, ExplainNamesTheGateAPerturbedPoseFails) {
 }
 
 // [SECTION] the panel through EGL
-
-#define RUN_HEADLESS_OR_SKIP(result, model, options) \
-  StudioRunResult result;                            \
-  try {                                              \
-    result = runStudio(model, options);              \
-  } catch (const render::RenderUnavailable& e) {     \
-    GTEST_SKIP() << "EGL unavailable: " << e.what(); \
-  }
-
-// As studio_map_gltest.cpp's golden check: llvmpipe is deterministic, so
-// only a real change of the panel moves these. FACET_UPDATE_GOLDEN=1 rewrites.
-void expectMatchesGolden(const cv::Mat& actual, const std::string& name) {
-  const fs::path golden_path = fs::path(FACET_GOLDEN_DIR) / name;
-  if (std::getenv("FACET_UPDATE_GOLDEN")) {
-    ASSERT_TRUE(cv::imwrite(golden_path.string(), actual));
-    GTEST_SKIP() << "golden written to " << golden_path << "; look at it before committing";
-  }
-  const cv::Mat golden = cv::imread(golden_path.string(), cv::IMREAD_COLOR);
-  ASSERT_FALSE(golden.empty()) << "missing golden " << golden_path;
-  ASSERT_EQ(golden.size(), actual.size());
-  cv::Mat diff, gray;
-  cv::absdiff(actual, golden, diff);
-  const cv::Scalar mean = cv::mean(diff);
-  const double mean_abs = (mean[0] + mean[1] + mean[2]) / 3.0;
-  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
-  const double big_fraction = double(cv::countNonZero(gray > 40)) / double(gray.total());
-  if (mean_abs > 0.5 || big_fraction > 0.005) {
-    fs::create_directories(FACET_GLTEST_OUT);
-    const std::string stem = std::string(FACET_GLTEST_OUT) + "/" + fs::path(name).stem().string();
-    cv::imwrite(stem + ".actual.png", actual);
-    cv::imwrite(stem + ".diff.png", diff * 4);
-  }
-  EXPECT_LE(mean_abs, 0.5) << "see " << FACET_GLTEST_OUT;
-  EXPECT_LE(big_fraction, 0.005) << "see " << FACET_GLTEST_OUT;
-}
 
 TEST(StudioLocalizeGl, PanelShowsTheResult) {
   NEED_KITCHEN();

@@ -18,6 +18,7 @@
 #include "maps/map_json.h"
 #include "render/gl_context.h"
 #include "map_samples.h"
+#include "studio_test_support.h"
 #include "test_support.h"
 #include "ui/studio_app.h"
 #include "ui/studio_model.h"
@@ -27,6 +28,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using facet::test::TempDir;
+using facet::test::expectMatchesGolden;
+using facet::test::quoted;
+using facet::test::readAll;
+using facet::test::runShell;
+using facet::test::saveForInspection;
 using recognition::LocalModel;
 using recognition::Map;
 
@@ -267,42 +273,6 @@ TEST_F(StudioMapTest, ExportsGltfAndJsonAndSavesAs) {
 
 // [SECTION] the map panel through EGL, against a golden
 
-#define RUN_HEADLESS_OR_SKIP(result, model, options) \
-  StudioRunResult result;                            \
-  try {                                              \
-    result = runStudio(model, options);              \
-  } catch (const render::RenderUnavailable& e) {     \
-    GTEST_SKIP() << "EGL unavailable: " << e.what(); \
-  }
-
-// Same tolerance as the render golden (render_gltest.cpp): llvmpipe is
-// deterministic, so only a real change of the panel moves these.
-void expectMatchesGolden(const cv::Mat& actual, const std::string& name) {
-  const fs::path golden_path = fs::path(FACET_GOLDEN_DIR) / name;
-  if (std::getenv("FACET_UPDATE_GOLDEN")) {
-    ASSERT_TRUE(cv::imwrite(golden_path.string(), actual));
-    GTEST_SKIP() << "golden written to " << golden_path << "; look at it before committing";
-  }
-  const cv::Mat golden = cv::imread(golden_path.string(), cv::IMREAD_COLOR);
-  ASSERT_FALSE(golden.empty()) << "missing golden " << golden_path;
-  ASSERT_EQ(golden.size(), actual.size());
-  cv::Mat diff;
-  cv::absdiff(actual, golden, diff);
-  const cv::Scalar mean = cv::mean(diff);
-  const double mean_abs = (mean[0] + mean[1] + mean[2]) / 3.0;
-  cv::Mat gray;
-  cv::cvtColor(diff, gray, cv::COLOR_BGR2GRAY);
-  const double big_fraction = double(cv::countNonZero(gray > 40)) / double(gray.total());
-  if (mean_abs > 0.5 || big_fraction > 0.005) {
-    fs::create_directories(FACET_GLTEST_OUT);
-    const std::string stem = std::string(FACET_GLTEST_OUT) + "/" + fs::path(name).stem().string();
-    cv::imwrite(stem + ".actual.png", actual);
-    cv::imwrite(stem + ".diff.png", diff * 4);
-  }
-  EXPECT_LE(mean_abs, 0.5) << "see " << FACET_GLTEST_OUT;
-  EXPECT_LE(big_fraction, 0.005) << "see " << FACET_GLTEST_OUT;
-}
-
 TEST(StudioMapGl, MapPanelWithASelectedModelMatchesTheGolden) {
   // A fixed path: the panel shows it (path field, export defaults).
   const fs::path dir = fs::temp_directory_path() / "facet-studio-map-golden";
@@ -380,12 +350,6 @@ TEST(StudioMapGl, SevenScenesMapBesideItsRecording) {
 
 // [SECTION] facet-studio --map
 
-int runShell(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 TEST(StudioMapBinary, MapArgumentOpensTheMapOrSaysWhyAndRunsOn) {
   TempDir tmp;

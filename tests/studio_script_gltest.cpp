@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "render/gl_context.h"
+#include "studio_test_support.h"
 #include "test_support.h"
 #include "ui/studio_app.h"
 #include "ui/studio_jobs.h"
@@ -25,6 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using facet::test::TempDir;
+using facet::test::expectMatchesGolden;
+using facet::test::quoted;
+using facet::test::readAll;
+using facet::test::runShell;
+using facet::test::saveForInspection;
 
 // [SECTION] parsing
 
@@ -287,16 +293,6 @@ TEST(StudioScriptGl, MeasureReportsTheFrameTimesOfItsSection) {
 
 // [SECTION] the real window under Xvfb, clicked through like an operator
 
-int shell(const std::string& command) {
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-std::string shellQuoted(const fs::path& p) { return "'" + p.string() + "'"; }
-std::string fileText(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 // Starts the real facet-studio window on a virtual X display with the
 // embedded synthetic building (generated here, ~8 s), and clicks through
 // the builder (a map of the whole recording, in the background), the map
@@ -304,13 +300,13 @@ std::string fileText(const fs::path& p) {
 // "dynamic" subset, stepping to the second hypothesis) and the glTF export;
 // then checks what landed on disk and the screenshots.
 TEST(StudioBinary, WindowUnderXvfbClickThroughBuilderAndDebugger) {
-  if (shell("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
+  if (runShell("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
   TempDir tmp;
   const fs::path facet = fs::path(FACET_STUDIO_EXE).parent_path() / "facet";
-  ASSERT_EQ(shell(shellQuoted(facet) + " synth bench --out " + shellQuoted(tmp / "synth") +
-                  " --size small --seed 1 >/dev/null 2>" + shellQuoted(tmp / "synth.txt")),
+  ASSERT_EQ(runShell(quoted(facet) + " synth bench --out " + quoted(tmp / "synth") +
+                  " --size small --seed 1 >/dev/null 2>" + quoted(tmp / "synth.txt")),
             0)
-      << fileText(tmp / "synth.txt");
+      << readAll(tmp / "synth.txt");
   const fs::path out = tmp / "out";
   fs::create_directories(out);
   const std::string map = (out / "built.facetmap").string();
@@ -352,14 +348,14 @@ TEST(StudioBinary, WindowUnderXvfbClickThroughBuilderAndDebugger) {
       "click \"Map/Export glTF\"\n"
       "wait 2\n";
   facet::test::writeText(tmp / "click.script", script);
-  const int code = shell("xvfb-run -a -s '-screen 0 1280x800x24' " + shellQuoted(FACET_STUDIO_EXE) +
+  const int code = runShell("xvfb-run -a -s '-screen 0 1280x800x24' " + quoted(FACET_STUDIO_EXE) +
                          " --backend window --no-layout --size 1280x800 --script " +
-                         shellQuoted(tmp / "click.script") + " --screenshot " + shellQuoted(out / "3-end.png") +
-                         " >/dev/null 2>" + shellQuoted(tmp / "err.txt"));
-  ASSERT_EQ(code, 0) << fileText(tmp / "err.txt");
+                         quoted(tmp / "click.script") + " --screenshot " + quoted(out / "3-end.png") +
+                         " >/dev/null 2>" + quoted(tmp / "err.txt"));
+  ASSERT_EQ(code, 0) << readAll(tmp / "err.txt");
 
   // The map was built, and the operator's edits are in the file.
-  ASSERT_TRUE(fs::exists(map)) << fileText(tmp / "err.txt");
+  ASSERT_TRUE(fs::exists(map)) << readAll(tmp / "err.txt");
   const recognition::Map built = maps::loadMapDatabase(map);
   ASSERT_GE(built.models.size(), 3u);
   EXPECT_EQ(built.models[0].name, "Entrance");

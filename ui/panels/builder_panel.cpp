@@ -33,7 +33,7 @@ std::string modelLabel(const recognition::LocalModel& m) { return std::to_string
 }  // namespace
 
 void BuilderPanel::draw(StudioModel& model) {
-  if (!ImGui::Begin("Builder", nullptr, kTiledPanelFlags)) {
+  if (!ImGui::Begin("Builder", nullptr, kTabbedPanelFlags)) {
     ImGui::End();
     return;
   }

@@ -92,7 +92,7 @@ void FramePanel::uploadIfChanged(const StudioModel& model) {
 
 void FramePanel::draw(StudioModel& model) {
   uploadIfChanged(model);
-  if (!ImGui::Begin("Frame", nullptr, kTiledPanelFlags | ImGuiWindowFlags_NoScrollbar)) {
+  if (!ImGui::Begin("Frame", nullptr, kTabbedPanelFlags | ImGuiWindowFlags_NoScrollbar)) {
     ImGui::End();
     return;
   }

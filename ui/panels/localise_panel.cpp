@@ -124,7 +124,7 @@ void LocalisePanel::uploadIfChanged(const StudioLocalize& loc) {
 
 void LocalisePanel::draw(StudioModel& model) {
   StudioLocalize& loc = model.localize();
-  if (ImGui::Begin("Localise", nullptr, kTiledPanelFlags)) {
+  if (ImGui::Begin("Localise", nullptr, kTabbedPanelFlags)) {
     uploadIfChanged(loc);
     const ImGuiIO& io = ImGui::GetIO();
     if (ImGui::IsWindowFocused(ImGuiFocusedFlags_RootAndChildWindows) && !io.WantTextInput) {

@@ -238,7 +238,7 @@ void MapPanel::draw(StudioModel& model) {
     path_ = map.requestedPath().string();
     filter_ = map.filter();
   }
-  if (!ImGui::Begin("Map", nullptr, kTiledPanelFlags)) {
+  if (!ImGui::Begin("Map", nullptr, kTabbedPanelFlags)) {
     ImGui::End();
     return;
   }

@@ -89,7 +89,7 @@ void RecordingPanel::draw(StudioModel& model) {
     for (size_t i = 0; i < formats.size(); ++i)
       if (formats[i] == o.format) format_index_ = int(i);
   }
-  if (!ImGui::Begin("Recording", nullptr, kTiledPanelFlags)) {
+  if (!ImGui::Begin("Recording", nullptr, kTabbedPanelFlags)) {
     ImGui::End();
     return;
   }

@@ -57,7 +57,7 @@ std::string paramLabel(const std::string& name) {
 }
 
 void SettingsPanel::draw(StudioModel& model) {
-  if (!ImGui::Begin("Settings", nullptr, kTiledPanelFlags)) {
+  if (!ImGui::Begin("Settings", nullptr, kTabbedPanelFlags)) {
     ImGui::End();
     return;
   }

@@ -21,6 +21,8 @@ inline ImVec4 accentColor() { return ImVec4(1.00f, 0.78f, 0.16f, 1.f); }
 constexpr ImGuiWindowFlags kTiledPanelFlags = ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoMove |
                                               ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoSavedSettings |
                                               ImGuiWindowFlags_NoBringToFrontOnFocus;
+// Panels shown under a tab strip: the tab already names them, so no title bar.
+constexpr ImGuiWindowFlags kTabbedPanelFlags = kTiledPanelFlags | ImGuiWindowFlags_NoTitleBar;
 
 // A two-column "label  value" table; call row() between begin and end.
 inline bool beginPropertyTable(const char* id, float label_width_px) {

@@ -395,6 +395,38 @@ TEST(StudioLocalize, ExplainNamesTheGateAPerturbedPoseFails) {
   EXPECT_GT(out_of_view, int(back.surfaces.size()) / 2);
 }
 
+// The recordings of one `facet synth bench` folder share its world frame, so
+// a query of the "unchanged" subset is checked against a map of the "map"
+// recording: the ground-truth tab works there too, not only for queries
+// taken from the map's own recording.
+TEST(StudioLocalize, SyntheticBenchQueriesAreCheckedAgainstTheMapsGroundTruth) {
+  TempDir tmp;
+  const fs::path bin = fs::path(FACET_STUDIO_EXE).parent_path() / "facet";
+  const fs::path bench = tmp / "bench", map_path = tmp / "bench.facetmap";
+  ASSERT_EQ(runShell(quoted(bin) + " synth bench --out " + quoted(bench) + " --size small --seed 1 >/dev/null 2>&1"), 0);
+  ASSERT_EQ(runShell(quoted(bin) + " map build " + quoted(bench / "map") + " --out " + quoted(map_path) +
+                     " >/dev/null 2>&1"),
+            0);
+  StudioModel model;
+  ASSERT_TRUE(model.map().openMap(map_path)) << model.map().lastMessage();
+  ASSERT_TRUE(model.openRecording(bench / "queries" / "unchanged")) << model.openError();
+  StudioLocalize& loc = model.localize();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model)) << loc.lastMessage();
+  model.jobs().wait();
+  ASSERT_TRUE(loc.hasResult()) << model.jobs().lastMessage();
+  ASSERT_TRUE(loc.outcome()->truth.has_value()) << "a query of the same synthetic benchmark has usable ground truth";
+  EXPECT_EQ(loc.outcome()->truth->fchi, 1) << "the demo building's unchanged queries are recognised first time";
+  EXPECT_GE(loc.outcome()->truth->expected_model, 0);
+
+  // A recording outside the benchmark folder (same camera, own world) is not compared.
+  fs::copy(bench / "queries" / "unchanged", tmp / "elsewhere", fs::copy_options::recursive);
+  ASSERT_TRUE(model.openRecording(tmp / "elsewhere")) << model.openError();
+  ASSERT_TRUE(loc.localizeCurrentFrame(model)) << loc.lastMessage();
+  model.jobs().wait();
+  ASSERT_TRUE(loc.hasResult());
+  EXPECT_FALSE(loc.outcome()->truth.has_value()) << "another recording's world frame is not the map's";
+}
+
 // [SECTION] the panel through EGL
 
 TEST(StudioLocalizeGl, PanelShowsTheResult) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -47,12 +48,31 @@ std::vector<int> surfaceSegments(const LocalModel& q, const features::PlaneSegme
   return out;
 }
 
-// The map's source recording is `root` (an empty source: assume so).
-bool sameSource(const std::string& source, const fs::path& root) {
+// The folder of a `facet synth bench` set holding `dir` (its manifest.json
+// names the generator), or "" when `dir` is not part of one.
+fs::path synthBenchRoot(const fs::path& dir) {
+  std::error_code ec;
+  for (fs::path p = dir; !p.empty() && p != p.root_path(); p = p.parent_path()) {
+    const fs::path manifest = p / "manifest.json";
+    if (!fs::is_regular_file(manifest, ec)) continue;
+    std::ifstream in(manifest);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text.find("\"facet synth bench\"") != std::string::npos) return p;
+  }
+  return {};
+}
+
+// Whether the query recording `root`'s ground truth is in the map's frame:
+// the map was built from that recording (an empty source: assume so), or
+// both are recordings of one synthetic benchmark, which share its world.
+bool sameWorldFrame(const std::string& source, const fs::path& root) {
   if (source.empty()) return true;
   std::error_code ec1, ec2;
   const fs::path a = fs::weakly_canonical(source, ec1), b = fs::weakly_canonical(root, ec2);
-  return !ec1 && !ec2 && a == b;
+  if (ec1 || ec2) return false;
+  if (a == b) return true;
+  const fs::path bench = synthBenchRoot(a);
+  return !bench.empty() && bench == synthBenchRoot(b);
 }
 
 }  // namespace
@@ -175,8 +195,8 @@ bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> quer
       recognition::Recognizer recognizer(*map, ro);
       out->result = recognizer.localize(out->query);
       // The ground truth is in the query recording's world frame: it says
-      // something about the map only when the map was built from that recording.
-      if (frame.info.T_world_camera && map->poses_known && sameSource(map->source, root)) {
+      // something about the map only when that is the map's frame too.
+      if (frame.info.T_world_camera && map->poses_known && sameWorldFrame(map->source, root)) {
         progress.setStage("checking against the ground truth");
         out->T_map_query_gt = *frame.info.T_world_camera;
         out->truth = recognition::checkGroundTruth(*map, out->result, *out->T_map_query_gt);

@@ -482,7 +482,7 @@ void LocalisePanel::drawTruth(StudioLocalize& loc) {
   if (!o.truth) {
     ImGui::TextWrapped("%s", !o.T_map_query_gt ? "The query has no ground-truth pose."
                              : "The map has no poses from this recording (poses_known off, or built from another "
-                               "recording): its frame is not the ground truth's.");
+                               "recording, not of the same synthetic benchmark): its frame is not the ground truth's.");
     return;
   }
   const auto& g = *o.truth;

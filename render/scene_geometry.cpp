@@ -11,6 +11,7 @@ ColoredVertex vertex(const Eigen::Vector3f& p, const cv::Vec3b& rgb) {
 }  // namespace
 
 void SceneGeometry::bounds(Eigen::Vector3f* center, float* radius) const {
+  const std::vector<ColoredVertex>& points = this->points.empty() ? triangles : this->points;
   if (points.empty()) {
     *center = Eigen::Vector3f::Zero();
     *radius = 1.f;

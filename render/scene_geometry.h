@@ -1,5 +1,6 @@
-// CPU-side geometry for the renderer: coloured points and line segments.
-// Built from core types; no GL here, so it is testable without a context.
+// CPU-side geometry for the renderer: coloured points, line segments and
+// triangles (alpha < 255: translucent). Built from core types; no GL here,
+// so it is testable without a context.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -20,10 +21,14 @@ struct ColoredVertex {
 struct SceneGeometry {
   std::vector<ColoredVertex> points;
   std::vector<ColoredVertex> lines;  // consecutive pairs are segments
+  // Consecutive triples are triangles; a triangle's alpha is its first
+  // vertex's (the renderer draws those below 255 blended, after the rest).
+  std::vector<ColoredVertex> triangles;
 
-  void clear() { points.clear(), lines.clear(); }
+  void clear() { points.clear(), lines.clear(), triangles.clear(); }
   // Robust centre (per-axis median) and radius (90th percentile distance)
-  // of the points; used to frame a default view.
+  // of the points, or of the triangles' vertices when there are no points;
+  // used to frame a default view.
   void bounds(Eigen::Vector3f* center, float* radius) const;
 };
 

@@ -63,9 +63,9 @@ SceneRenderer::SceneRenderer() {
   }
   loc_mvp_ = glGetUniformLocation(program_, "mvp");
   loc_point_size_ = glGetUniformLocation(program_, "point_size");
-  glGenVertexArrays(2, vao_);
-  glGenBuffers(2, vbo_);
-  for (int i = 0; i < 2; ++i) {
+  glGenVertexArrays(3, vao_);
+  glGenBuffers(3, vbo_);
+  for (int i = 0; i < 3; ++i) {
     glBindVertexArray(vao_[i]);
     glBindBuffer(GL_ARRAY_BUFFER, vbo_[i]);
     glEnableVertexAttribArray(0);
@@ -78,8 +78,8 @@ SceneRenderer::SceneRenderer() {
 }
 
 SceneRenderer::~SceneRenderer() {
-  glDeleteBuffers(2, vbo_);
-  glDeleteVertexArrays(2, vao_);
+  glDeleteBuffers(3, vbo_);
+  glDeleteVertexArrays(3, vao_);
   glDeleteProgram(program_);
 }
 
@@ -88,9 +88,22 @@ void SceneRenderer::upload(const SceneGeometry& g) {
   glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.points.size() * sizeof(ColoredVertex)), g.points.data(), GL_STATIC_DRAW);
   glBindBuffer(GL_ARRAY_BUFFER, vbo_[1]);
   glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(g.lines.size() * sizeof(ColoredVertex)), g.lines.data(), GL_STATIC_DRAW);
+  // Opaque triangles first, translucent ones after, so each is one draw call.
+  const size_t n = g.triangles.size() / 3 * 3;
+  staging_.clear();
+  staging_.reserve(n);
+  for (int pass = 0; pass < 2; ++pass)
+    for (size_t i = 0; i < n; i += 3)
+      if ((g.triangles[i].a == 255) == (pass == 0)) staging_.insert(staging_.end(), &g.triangles[i], &g.triangles[i] + 3);
+  size_t opaque = 0;
+  while (opaque < staging_.size() && staging_[opaque].a == 255) opaque += 3;
+  glBindBuffer(GL_ARRAY_BUFFER, vbo_[2]);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(staging_.size() * sizeof(ColoredVertex)), staging_.data(), GL_STATIC_DRAW);
   glBindBuffer(GL_ARRAY_BUFFER, 0);
   point_count_ = g.points.size();
   line_count_ = g.lines.size();
+  opaque_vertices_ = opaque;
+  translucent_vertices_ = staging_.size() - opaque;
 }
 
 void SceneRenderer::draw(const ViewCamera& camera, int w, int h, const DrawStyle& style) {
@@ -107,12 +120,30 @@ void SceneRenderer::draw(const ViewCamera& camera, int w, int h, const DrawStyle
   glUseProgram(program_);
   glUniformMatrix4fv(loc_mvp_, 1, GL_FALSE, mvp.data());  // Eigen is column-major like GL
   glUniform1f(loc_point_size_, style.point_size_px);
+  if (opaque_vertices_ > 0) {
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1.f, 1.f);
+    glBindVertexArray(vao_[2]);
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(opaque_vertices_));
+    glDisable(GL_POLYGON_OFFSET_FILL);
+  }
   glBindVertexArray(vao_[0]);
   glDrawArrays(GL_POINTS, 0, GLsizei(point_count_));
   glBindVertexArray(vao_[1]);
   glDrawArrays(GL_LINES, 0, GLsizei(line_count_));
+  if (translucent_vertices_ > 0) {
+    // Unsorted: translucent features are few and only need to read as "faded".
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    glBindVertexArray(vao_[2]);
+    glDrawArrays(GL_TRIANGLES, GLint(opaque_vertices_), GLsizei(translucent_vertices_));
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+  }
   glBindVertexArray(0);
   glUseProgram(0);
+  glDisable(GL_DEPTH_TEST);
 }
 
 }  // namespace facet::render

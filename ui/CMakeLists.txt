@@ -11,10 +11,12 @@ add_library(facet_ui
   studio_jobs.cpp
   script_targets.cpp
   frame_images.cpp
+  map_scene.cpp
   studio_app.cpp
   panels/recording_panel.cpp
   panels/frame_panel.cpp
   panels/viewport_panel.cpp
+  panels/feature_inspector.cpp
   panels/status_bar.cpp
   panels/map_panel.cpp
 )

@@ -17,6 +17,7 @@
 #include "core/point_cloud.h"
 #include "core/recording.h"
 #include "render/scene_geometry.h"
+#include "ui/map_scene.h"
 #include "ui/studio_jobs.h"
 #include "ui/studio_map.h"
 
@@ -41,6 +42,7 @@ struct StudioView {
   LeftPanel left = LeftPanel::Recording;
   RightPanel right = RightPanel::Frame;
   bool help_open = false;  // the help overlay (F1)
+  SceneView scene;         // what the 3-D view shows (ui/map_scene.h)
 };
 
 class StudioModel {

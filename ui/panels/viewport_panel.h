@@ -1,21 +1,36 @@
-// The "3-D view" panel: the current frame's coloured point cloud, its camera
-// frustum and axes, drawn with SceneRenderer into an OffscreenTarget the size
-// of the panel and shown as an image. Left drag orbits (yaw / pitch), right
-// or middle drag pans, the wheel zooms, double-click or "Reset view" goes
-// back to the default framing.
+// The "3-D view" panel, drawn with SceneRenderer into an OffscreenTarget the
+// size of the panel and shown as an image. Three modes (StudioView::scene):
+//   Frame       the current frame's coloured point cloud, its camera frustum
+//               and axes, in the camera frame;
+//   Map         the whole open map in the map frame: every local model's
+//               surfaces (coloured by segment, normal or descriptor), lines
+//               and camera frustum, plus the current frame's cloud at its
+//               ground-truth pose when the recording has one;
+//   Hypothesis  the localisation debugger's selected hypothesis
+//               (setHypothesis): model and moved query features and their
+//               correspondences, in the model frame.
+// Left drag orbits, right or middle drag pans, the wheel zooms, double-click
+// or "Reset view" frames everything. A click without a drag picks the
+// feature under the mouse (Map, Hypothesis): it is highlighted, its local
+// model selected in the map editor, and FeatureInspector shows it.
 //
-// The scene is redrawn only when the frame, the view or the panel size
-// changed: on llvmpipe a 100k-point draw costs ~20 ms, the rest of the UI ~3.
-// Owns GL objects: destroy it before the context.
+// The scene is redrawn only when something it shows, the view or the panel
+// size changed; the geometry is rebuilt and uploaded only when the map, the
+// options, the selection or the hypothesis changed. Owns GL objects:
+// destroy it before the context.
 #pragma once
+
+#include <imgui.h>
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <opencv2/core.hpp>
 
 #include "render/offscreen_target.h"
 #include "render/scene_renderer.h"
 #include "render/view_camera.h"
+#include "ui/map_scene.h"
 #include "ui/studio_model.h"
 
 namespace facet::ui {
@@ -26,23 +41,51 @@ class ViewportPanel {
   ~ViewportPanel();
   void draw(StudioModel& model);
   void resetView(const StudioModel& model);
+  // The localisation debugger's selected hypothesis (Hypothesis mode).
+  void setHypothesis(const HypothesisView& view) { hypothesis_ = view; }
 
   // Where the 3-D image was shown in the last draw(), in display pixels
   // (top-left origin); empty before the first draw.
   cv::Rect imageRect_px() const { return image_rect_px_; }
   double lastSceneDrawMs() const { return scene_draw_ms_; }
   size_t scenesDrawn() const { return scenes_drawn_; }
+  // The last built Map / Hypothesis scene (tests, benchmarks).
+  const render::SceneGeometry& sceneGeometry() const { return scene_; }
 
  private:
-  void handleMouse(float width_px, float height_px);
-  void renderScene(int width_px, int height_px);
+  void drawToolbar(StudioModel& model);
+  void handleMouse(StudioModel& model, float width_px, float height_px);
+  void pickAt(StudioModel& model, float x_px, float y_px, int width_px, int height_px);
+  void updateScene(StudioModel& model);
+  void renderScene(const StudioModel& model, int width_px, int height_px);
+  void drawInspector(StudioModel& model, const ImVec2& p0, const ImVec2& p1);
 
-  std::unique_ptr<render::SceneRenderer> renderer_;
+  std::unique_ptr<render::SceneRenderer> frame_renderer_;  // Frame mode: the camera-frame cloud
+  std::unique_ptr<render::SceneRenderer> scene_renderer_;  // Map / Hypothesis geometry
+  std::unique_ptr<render::SceneRenderer> cloud_renderer_;  // Map mode: the frame's cloud at its pose
   std::unique_ptr<render::OffscreenTarget> target_;
   render::OrbitView view_;
   render::DrawStyle style_;
+  SceneMode framed_mode_ = SceneMode::Frame;  // the mode view_ was framed for
   uint64_t uploaded_frame_version_ = ~uint64_t(0);
   uint64_t view_recording_version_ = ~uint64_t(0);
+  // What the uploaded Map / Hypothesis scene was built from.
+  struct SceneKey {
+    SceneMode mode = SceneMode::Frame;
+    uint64_t map_version = ~uint64_t(0), hypothesis_version = ~uint64_t(0);
+    MapSceneOptions options;
+    bool operator==(const SceneKey& o) const;
+  } scene_key_;
+  std::string scene_map_path_;  // the map file the scene was built from
+  bool scene_framed_ = false;  // Map / Hypothesis: framed once after the first build
+  uint64_t cloud_frame_version_ = ~uint64_t(0);
+  bool cloud_shown_ = false;  // the frame cloud is part of the Map scene now
+  render::SceneGeometry scene_, cloud_;
+  ScenePickIndex pick_index_;
+  HypothesisView hypothesis_;
+  bool had_map_ = false;
+  bool press_inside_ = false;
+  ImVec2 press_pos_{0, 0};
   bool dirty_ = true;
   cv::Rect image_rect_px_;
   double scene_draw_ms_ = 0;

@@ -37,3 +37,14 @@ target_compile_options(facet_recognition_bench PRIVATE ${FACET_WARNINGS})
 add_executable(facet_map_database_bench map_database_bench.cpp)
 target_link_libraries(facet_map_database_bench PRIVATE facet_maps benchmark::benchmark_main)
 target_compile_options(facet_map_database_bench PRIVATE ${FACET_WARNINGS})
+
+# Facet Studio's 3-D map view (ui/map_scene.h, render/scene_renderer.h): one
+# redraw of the 7-Scenes map at the panel's size through EGL, with and
+# without the frame cloud; building the scene; one pick.
+if(TARGET facet_ui)
+  add_executable(facet_studio_view_bench studio_view_bench.cpp)
+  target_link_libraries(facet_studio_view_bench PRIVATE facet_ui facet_recognition benchmark::benchmark_main)
+  target_compile_definitions(facet_studio_view_bench PRIVATE FACET_DATA_DIR="${FACET_DATA_DIR}"
+                             FACET_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_options(facet_studio_view_bench PRIVATE ${FACET_WARNINGS})
+endif()

@@ -6,7 +6,8 @@
 # lane can run `ctest -L cpu`; a group whose tests skip shows as skipped.
 # Included from tests/gltests.cmake (needs FACET_BUILD_GUI).
 add_executable(studio_gltest ${CMAKE_CURRENT_LIST_DIR}/studio_gltest.cpp
-                             ${CMAKE_CURRENT_LIST_DIR}/studio_map_gltest.cpp)
+                             ${CMAKE_CURRENT_LIST_DIR}/studio_map_gltest.cpp
+                             ${CMAKE_CURRENT_LIST_DIR}/map_scene_test.cpp)
 target_link_libraries(studio_gltest PRIVATE facet_ui GTest::gtest_main)
 target_include_directories(studio_gltest PRIVATE ${CMAKE_CURRENT_LIST_DIR})
 target_compile_definitions(studio_gltest PRIVATE
@@ -18,8 +19,8 @@ target_compile_definitions(studio_gltest PRIVATE
 target_compile_options(studio_gltest PRIVATE ${FACET_WARNINGS})
 add_dependencies(studio_gltest facet-studio)  # StudioBinary.* runs it
 
-foreach(group IN ITEMS "studio_model|StudioModel*:FrameImages.*:StudioMap.*:StudioMapTest.*|cpu"
-                       "studio_egl|StudioGl.*:StudioMapGl.*:StudioBinary.ExitCodes*:StudioMapBinary.*|gl"
+foreach(group IN ITEMS "studio_model|StudioModel*:FrameImages.*:StudioMap.*:StudioMapTest.*:MapScene.*|cpu"
+                       "studio_egl|StudioGl.*:StudioMapGl.*:StudioBinary.ExitCodes*:StudioMapBinary.*:MapSceneGl.*|gl"
                        "studio_window|StudioBinary.WindowUnderXvfb*|gl;window")
   string(REPLACE "|" ";" parts "${group}")
   list(GET parts 0 name)

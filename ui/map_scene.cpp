@@ -81,6 +81,7 @@ struct Style {
   const descriptors::DescriptorSpec* spec;  // the map's descriptor, or nullptr
   Eigen::Vector3f light;                    // unit, scene frame: baked shading
   bool dim = false;                         // another local model is selected
+  bool selected = false;                    // this local model is selected: outlined
   bool query = false;                       // hypothesis scenes: the query's features
   int color_offset = 0;                     // added to the surface index for segment colours
 };
@@ -160,8 +161,11 @@ void appendSurface(const ModelSurface& s, int index, const Eigen::Isometry3f& T_
     lo = lo.cwiseMin(v[t]), hi = hi.cwiseMax(v[t]);
   }
   if (pick) pick->surfaces.push_back({ref, lo, hi, first, uint32_t(tris.size())});
-  if (st.options->edges || picked) {
-    const Rgba edge = picked ? Rgba{255, 245, 200} : s.ignored ? Rgba{110, 112, 118} : scaled(fill, 0.45f);
+  if (st.options->edges || picked || st.selected) {
+    const Rgba edge = picked        ? Rgba{255, 245, 200}
+                      : st.selected ? Rgba{255, 214, 110}
+                      : s.ignored   ? Rgba{110, 112, 118}
+                                    : scaled(fill, 0.45f);
     std::vector<std::pair<uint32_t, uint32_t>> edges;
     boundaryEdges(tris, &edges);
     for (const auto& [a, b] : edges) {
@@ -244,6 +248,7 @@ void buildMapScene(const Map& map, const MapSceneOptions& options, SceneGeometry
     const Eigen::Isometry3f T = m.T_map_model.cast<float>();
     const bool selected = m.id == options.selected_model_id;
     st.dim = any_selected && !selected;
+    st.selected = selected;
     // Consecutive local models get different colours for their first surfaces.
     st.color_offset = color_offset;
     color_offset += int(m.surfaces.size());
@@ -391,8 +396,8 @@ render::OrbitView frameMapView(const Map& map, const SceneGeometry& geometry, fl
   looking -= looking.dot(view.up) * view.up;
   view.front = looking.norm() > 1e-3f ? Eigen::Vector3f(-looking.normalized()) : view.up.unitOrthogonal();
   view.yaw_rad = 0.f;
-  view.pitch_rad = 0.75f;  // ~43 degrees above the horizon
-  view.distance_m = 1.1f * std::max(0.5f, radius) / std::tan(fov_y_rad / 2);
+  view.pitch_rad = 0.6f;  // ~35 degrees above the horizon
+  view.distance_m = 0.95f * std::max(0.5f, radius) / std::tan(fov_y_rad / 2);
   return view;
 }
 

@@ -40,13 +40,15 @@ struct FeatureRef {
 };
 
 struct MapSceneOptions {
-  ColorBy color_by = ColorBy::Segment;
+  ColorBy color_by = ColorBy::Descriptor;  // the surfaces' own colours: the map reads as the place
   bool surfaces = true;
   bool lines = true;
   bool frusta = true;
-  // Dark outlines along each surface's boundary: the segments read as
-  // separate pieces instead of one coloured blob.
-  bool edges = true;
+  // Dark outlines along every surface's boundary (the segments read as
+  // separate pieces). Off by default: on llvmpipe the pixel-stepped
+  // outlines of a 15-model map cost ~10 ms a redraw. The selected local
+  // model and the picked feature are always outlined (their highlight).
+  bool edges = false;
   int selected_model_id = -1;  // drawn brighter, its frustum in the accent colour
   FeatureRef picked;           // drawn in the accent colour
   float frustum_depth_m = 0.25f;

@@ -63,7 +63,7 @@ void drawHistogram(const descriptors::Histogram& h, const std::string& descripto
                      h.samples);
   ImGui::PushStyleColor(ImGuiCol_PlotHistogram, accentColor());
   ImGui::PlotHistogram("##descriptor", bars.data(), int(bars.size()), 0, nullptr, 0.f, top * 1.05f,
-                       ImVec2(width, 64));
+                       ImVec2(width, 52));
   ImGui::PopStyleColor();
 }
 
@@ -84,15 +84,15 @@ bool drawFeatureInspector(const recognition::LocalModel& model, const FeatureRef
   ImGui::SameLine(ImGui::GetContentRegionAvail().x - 40);
   if (smallButton("Close##inspector")) closed = true;
   tooltip("Clear the picked feature (a click on empty space does too)");
-  ImGui::TextColored(dimTextColor(), "%s %d  \xc2\xb7  %s", ref.query ? "query" : "local model", model.id,
-                     model.name.c_str());
+  // Values are in the feature's own frame (the local model's camera).
+  ImGui::TextColored(dimTextColor(), "%s %d  \xc2\xb7  %s  \xc2\xb7  its frame", ref.query ? "query" : "local model",
+                     model.id, model.name.c_str());
   if (ref.index < 0 || size_t(ref.index) >= count) {
     errorText("This feature is no longer in the map.");
     return closed;
   }
-  ImGui::TextColored(dimTextColor(), "in the %s frame", ref.query ? "query's camera" : "local model's");
   const float width = ImGui::GetContentRegionAvail().x;
-  if (!beginPropertyTable("##feature", 92)) return closed;
+  if (!beginPropertyTable("##feature", 84)) return closed;
   if (is_surface) {
     const recognition::ModelSurface& s = model.surfaces[size_t(ref.index)];
     double sigma_n, sigma_rho;
@@ -100,17 +100,17 @@ bool drawFeatureInspector(const recognition::LocalModel& model, const FeatureRef
     propertyRow("normal n", vec3(s.n));
     propertyRow("rho", fmt("%.3f m", s.rho_m));
     propertyRow("centroid", vec3(s.centroid_m) + " m");
-    propertyRow("area", fmt("%.3f m\xc2\xb2", s.area_m2));
-    propertyRow("pixels", fmt("%d", s.pixel_count));
+    propertyRow("area", fmt("%.3f m\xc2\xb2  \xc2\xb7  %d px", s.area_m2, s.pixel_count));
     propertyRow("informative", fmt("%.4g", s.informativeness));
-    propertyRow("1\xcf\x83 normal", fmt("%.2f\xc2\xb0", sigma_n * 180.0 / M_PI));
-    propertyRow("1\xcf\x83 offset", fmt("%.1f mm", sigma_rho * 1e3));
-    const Eigen::Matrix3d& C = s.cov_s1_s2_rho;
-    propertyRow("cov s1 s2 rho", fmt("%+.2e %+.2e %+.2e\n%+.2e %+.2e %+.2e\n%+.2e %+.2e %+.2e", C(0, 0), C(0, 1),
-                                     C(0, 2), C(1, 0), C(1, 1), C(1, 2), C(2, 0), C(2, 1), C(2, 2)));
-    propertyRow("label", s.label.empty() ? "\xe2\x80\x94" : s.label);
-    propertyRow("ignored", s.ignored ? "yes (takes no part in recognition)" : "no");
+    // 1-sigma: the font has no Greek glyphs.
+    propertyRow("1-sigma", fmt("normal %.2f\xc2\xb0  \xc2\xb7  offset %.1f mm", sigma_n * 180.0 / M_PI, sigma_rho * 1e3));
+    propertyRow("label", s.label.empty() ? "(none)" : s.label);
+    propertyRow("ignored", s.ignored ? "yes: takes no part in recognition" : "no");
     ImGui::EndTable();
+    // The covariance as a matrix, full width so its rows do not wrap.
+    const Eigen::Matrix3d& C = s.cov_s1_s2_rho;
+    ImGui::TextColored(dimTextColor(), "cov (s1, s2, rho)  rad\xc2\xb2, m\xc2\xb2");
+    for (int r = 0; r < 3; ++r) ImGui::Text("  %9.2e  %9.2e  %9.2e", C(r, 0), C(r, 1), C(r, 2));
     drawHistogram(s.descriptor, descriptor, width);
   } else {
     const recognition::ModelLine& l = model.lines[size_t(ref.index)];
@@ -120,10 +120,10 @@ bool drawFeatureInspector(const recognition::LocalModel& model, const FeatureRef
     propertyRow("length", fmt("%.3f m", l.length_m));
     propertyRow("type", features::toString(features::LineType(std::clamp(l.type, 0, 2))));
     propertyRow("support", fmt("%d px", l.support_px));
-    propertyRow("1\xcf\x83 p0 / p1", fmt("%.1f / %.1f mm", 1e3 * std::sqrt(std::max(0.0, l.cov_p0_m2.trace() / 3)),
+    propertyRow("1-sigma p0/p1", fmt("%.1f / %.1f mm", 1e3 * std::sqrt(std::max(0.0, l.cov_p0_m2.trace() / 3)),
                                           1e3 * std::sqrt(std::max(0.0, l.cov_p1_m2.trace() / 3))));
-    propertyRow("label", l.label.empty() ? "\xe2\x80\x94" : l.label);
-    propertyRow("ignored", l.ignored ? "yes (takes no part in recognition)" : "no");
+    propertyRow("label", l.label.empty() ? "(none)" : l.label);
+    propertyRow("ignored", l.ignored ? "yes: takes no part in recognition" : "no");
     ImGui::EndTable();
   }
   return closed;

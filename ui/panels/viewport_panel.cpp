@@ -20,7 +20,7 @@ constexpr float kZoomPerWheelStep = 0.88f;
 constexpr float kFovY_rad = 0.9f;
 constexpr float kClickSlop_px = 4.f;   // a press and release closer than this is a click, not a drag
 constexpr float kPickTolerance_px = 6.f;
-constexpr float kInspectorWidth_px = 320.f;
+constexpr float kInspectorWidth_px = 330.f;
 
 const char* modeName(SceneMode m) {
   switch (m) {
@@ -265,6 +265,9 @@ void ViewportPanel::drawToolbar(StudioModel& model) {
   checkbox("Lines", &sv.options.lines);
   ImGui::SameLine();
   checkbox("Frusta", &sv.options.frusta);
+  ImGui::SameLine();
+  checkbox("Edges", &sv.options.edges);
+  tooltip("Outline every surface (the selected local model always is); costs ~10 ms a redraw on llvmpipe");
   if (sv.mode == SceneMode::Map) {
     ImGui::SameLine();
     const Frame* frame = model.frame();
@@ -293,7 +296,7 @@ void ViewportPanel::drawInspector(StudioModel& model, const ImVec2& p0, const Im
     if (model.map().map()) descriptor = model.map().map()->descriptor;
   }
   if (!lm) return;
-  const float height = std::min(p1.y - p0.y - 16.f, ref.kind == FeatureRef::Kind::Surface ? 440.f : 300.f);
+  const float height = std::min(p1.y - p0.y - 16.f, ref.kind == FeatureRef::Kind::Surface ? 420.f : 290.f);
   ImGui::SetCursorScreenPos(ImVec2(p1.x - kInspectorWidth_px - 8.f, p0.y + 8.f));
   ImGui::PushStyleColor(ImGuiCol_ChildBg, ImVec4(0.08f, 0.085f, 0.10f, 0.93f));
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(10, 8));

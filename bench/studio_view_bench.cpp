@@ -24,6 +24,8 @@
 #include "render/offscreen_target.h"
 #include "render/scene_renderer.h"
 #include "ui/map_scene.h"
+#include "ui/studio_app.h"
+#include "ui/studio_model.h"
 
 namespace {
 
@@ -80,6 +82,11 @@ Fixture& fixture() {
       OrganizedCloud cloud;
       bp.run(frame.depth_raw, &cloud);
       render::appendCloud(cloud, frame.color_registered, *rec->info(0).T_world_camera, 2, &f.cloud);
+      // As the viewport panel: at most 35000 points of it beside the map, 1 px.
+      const size_t step = (f.cloud.points.size() + 34999) / 35000;
+      std::vector<render::ColoredVertex> kept;
+      for (size_t i = 0; i < f.cloud.points.size(); i += std::max<size_t>(1, step)) kept.push_back(f.cloud.points[i]);
+      f.cloud.points = kept;
     }
     try {
       render::ContextOptions co;
@@ -96,6 +103,7 @@ Fixture& fixture() {
 void drawScene(benchmark::State& state, bool with_cloud) {
   Fixture& f = fixture();
   if (!f.skip.empty()) return state.SkipWithError(f.skip.c_str());
+  if (!f.ctx) return state.SkipWithError("the GL context is gone (run the draw benchmarks before the studio's)");
   if (with_cloud && f.cloud.points.empty()) return state.SkipWithError("the recording's first frame has no pose");
   render::OffscreenTarget target(kWidth, kHeight);
   render::SceneRenderer map_renderer, cloud_renderer;
@@ -107,7 +115,7 @@ void drawScene(benchmark::State& state, bool with_cloud) {
     const render::ViewCamera camera = view.camera(0.9f);
     target.bind();
     render::DrawStyle style;
-    style.point_size_px = 2.f;
+    style.point_size_px = 1.f;
     if (with_cloud) {
       cloud_renderer.draw(camera, kWidth, kHeight, style);
       style.clear = false;
@@ -167,9 +175,55 @@ void BM_PickFeature(benchmark::State& state) {
   state.counters["hit_fraction"] = double(hits) / std::max(1, i);
 }
 
+// The whole studio (ImGui + the 3-D view) at 1280x800 with the map shown
+// in Map mode and the view orbiting every frame (turntable), as the app's
+// own loop times it; with the recording open, so the frame cloud is shown too.
+void BM_StudioFrameOrbitingMap(benchmark::State& state) {
+  Fixture& f = fixture();
+  if (!f.skip.empty()) return state.SkipWithError(f.skip.c_str());
+  const fs::path map_path = fs::temp_directory_path() / "facet-studio-view-bench.facetmap";
+  fs::remove(map_path);
+  maps::MapDatabase::create(map_path, f.map);
+  ui::StudioModel model;
+  // 0: map only; 1: with the recording open and its cloud shown; 2: the
+  // recording open, its cloud hidden; 3: as 1 but not orbiting (the 3-D
+  // view is not redrawn: the rest of the UI's cost).
+  const bool with_recording = state.range(0) != 0, with_cloud = state.range(0) == 1 || state.range(0) == 3;
+  if (with_recording) {
+    RecordingOptions ro;
+    ro.calibration_file = fs::path(FACET_SOURCE_DIR) / "assets/calibration/7scenes-kinect.json";
+    if (!model.openRecording(dataDir(), ro)) return state.SkipWithError(model.openError().c_str());
+  }
+  if (!model.map().openMap(map_path)) return state.SkipWithError(model.map().lastMessage().c_str());
+  model.view().left = ui::LeftPanel::Map;
+  model.view().scene.mode = ui::SceneMode::Map;
+  model.view().scene.cloud = with_cloud;
+  model.view().scene.spin = state.range(0) != 3;
+  // The studio's EGL context ends the EGL display when it goes, which would
+  // take the fixture's context with it: release that one first (this
+  // benchmark is registered last).
+  f.ctx.reset();
+  ui::StudioOptions o;
+  o.backend = "egl";
+  o.frames = 5;
+  ui::runStudio(model, o);  // warm-up: llvmpipe compiles the shaders once per process
+  o.frames = 150;
+  double seconds = 0;
+  int frames = 0;
+  for (auto _ : state) {
+    const ui::StudioRunResult r = ui::runStudio(model, o);
+    // Each run's first frame also uploads the map and the frame images.
+    seconds += r.seconds, frames += r.frames_rendered;
+  }
+  fs::remove(map_path);
+  state.counters["ms_per_ui_frame"] = frames ? 1e3 * seconds / frames : 0;
+  state.counters["ui_fps"] = seconds > 0 ? frames / seconds : 0;
+}
+
 BENCHMARK(BM_DrawMapScene)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DrawMapSceneWithCloud)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_BuildMapScene)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PickFeature)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_StudioFrameOrbitingMap)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(2);
 
 }  // namespace

@@ -113,7 +113,11 @@ void SceneRenderer::draw(const ViewCamera& camera, int w, int h, const DrawStyle
   }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  glEnable(GL_PROGRAM_POINT_SIZE);
+  // 1 px points skip llvmpipe's wide-point stage (a quad per point).
+  if (style.point_size_px > 1.f)
+    glEnable(GL_PROGRAM_POINT_SIZE);
+  else
+    glDisable(GL_PROGRAM_POINT_SIZE), glPointSize(1.f);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
   const Eigen::Matrix4f mvp = camera.projectionMatrix(float(w) / float(std::max(1, h))) * camera.viewMatrix();

@@ -64,6 +64,9 @@ struct SceneView {
   // from the map editor's selection each frame.
   MapSceneOptions options;
   bool cloud = true;  // Map mode: the current frame's cloud at its ground-truth pose
+  // Turntable: the view orbits a little every UI frame (a look around
+  // without the mouse; also how the frame rate while orbiting is measured).
+  bool spin = false;
 };
 
 // The hypothesis the 3-D view shows in Hypothesis mode, fed by the

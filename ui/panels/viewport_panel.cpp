@@ -20,6 +20,8 @@ constexpr float kZoomPerWheelStep = 0.88f;
 constexpr float kFovY_rad = 0.9f;
 constexpr float kClickSlop_px = 4.f;   // a press and release closer than this is a click, not a drag
 constexpr float kPickTolerance_px = 6.f;
+constexpr size_t kMapCloudPoints = 35000;
+constexpr float kSpinRadPerFrame = 0.01f;  // turntable: a turn in ~10 s at 60 frames/s
 constexpr float kInspectorWidth_px = 330.f;
 
 const char* modeName(SceneMode m) {
@@ -46,7 +48,6 @@ bool ViewportPanel::SceneKey::operator==(const SceneKey& o) const {
 ViewportPanel::ViewportPanel()
     : frame_renderer_(std::make_unique<render::SceneRenderer>()),
       scene_renderer_(std::make_unique<render::SceneRenderer>()),
-      cloud_renderer_(std::make_unique<render::SceneRenderer>()),
       target_(std::make_unique<render::OffscreenTarget>(64, 64)) {
   // The cloud is drawn at a pixel stride of 2 (see StudioModelOptions): 3 px
   // points close the gaps between neighbours at the default framing.
@@ -164,7 +165,7 @@ void ViewportPanel::updateScene(StudioModel& model) {
                            &scene_, &pick_index_);
     else
       scene_.clear(), pick_index_.clear();
-    scene_renderer_->upload(scene_);
+    scene_uploaded_ = false;
     if (new_content && scene_key_.mode == key.mode) sv.options.picked = {};
     scene_key_ = key;
     scene_key_.options.picked = sv.options.picked;
@@ -185,18 +186,34 @@ void ViewportPanel::updateScene(StudioModel& model) {
   if (want_cloud && cloud_frame_version_ != model.frameVersion()) {
     cloud_.clear();
     const Eigen::Isometry3f T = frame->info.T_world_camera->cast<float>();
-    cloud_.points.reserve(model.geometry().points.size());
-    for (render::ColoredVertex v : model.geometry().points) {
+    // The cloud is context for the map: at most kMapCloudPoints of it
+    // (orbiting redraws every frame).
+    const std::vector<render::ColoredVertex>& points = model.geometry().points;
+    const size_t step = (points.size() + kMapCloudPoints - 1) / kMapCloudPoints;
+    cloud_.points.reserve(points.size() / std::max<size_t>(1, step) + 1);
+    for (size_t i = 0; i < points.size(); i += std::max<size_t>(1, step)) {
+      render::ColoredVertex v = points[i];
       const Eigen::Vector3f p = T * Eigen::Vector3f(v.x, v.y, v.z);
       v.x = p.x(), v.y = p.y(), v.z = p.z();
       cloud_.points.push_back(v);
     }
     render::appendFrustum(map->camera, *frame->info.T_world_camera, 0.3f, cv::Vec3b(255, 255, 255), &cloud_);
-    cloud_renderer_->upload(cloud_);
     cloud_frame_version_ = model.frameVersion();
+    if (want_cloud == cloud_shown_) scene_uploaded_ = false;
+  }
+  if (want_cloud != cloud_shown_) cloud_shown_ = want_cloud, scene_uploaded_ = false;
+  if (!scene_uploaded_) {
+    if (cloud_shown_) {
+      composed_ = scene_;
+      composed_.points = cloud_.points;
+      composed_.lines.insert(composed_.lines.end(), cloud_.lines.begin(), cloud_.lines.end());
+      scene_renderer_->upload(composed_);
+    } else {
+      scene_renderer_->upload(scene_);
+    }
+    scene_uploaded_ = true;
     dirty_ = true;
   }
-  if (want_cloud != cloud_shown_) cloud_shown_ = want_cloud, dirty_ = true;
 }
 
 void ViewportPanel::renderScene(const StudioModel& model, int width_px, int height_px) {
@@ -210,12 +227,10 @@ void ViewportPanel::renderScene(const StudioModel& model, int width_px, int heig
     frame_renderer_->draw(camera, width_px, height_px, style_);
   } else {
     render::DrawStyle s = style_;
-    if (cloud_shown_) {
-      // Smaller points: the map's surfaces should stay readable through the cloud.
-      s.point_size_px = std::max(1.f, style_.point_size_px - 1.f);
-      cloud_renderer_->draw(camera, width_px, height_px, s);
-      s.clear = false;
-    }
+    // The frame cloud, when shown, is part of the uploaded scene, drawn in
+    // 1 px points: wider ones take llvmpipe's wide-point stage (a quad per
+    // point on the UI thread), ~25 ms more per redraw of 35k points.
+    s.point_size_px = 1.f;
     scene_renderer_->draw(camera, width_px, height_px, s);
   }
   // Finish here so the time shown is the scene's, not smeared into the UI's.
@@ -268,6 +283,9 @@ void ViewportPanel::drawToolbar(StudioModel& model) {
   ImGui::SameLine();
   checkbox("Edges", &sv.options.edges);
   tooltip("Outline every surface (the selected local model always is); costs ~10 ms a redraw on llvmpipe");
+  ImGui::SameLine();
+  checkbox("Spin", &model.view().scene.spin);
+  tooltip("Turntable: orbit the view slowly");
   if (sv.mode == SceneMode::Map) {
     ImGui::SameLine();
     const Frame* frame = model.frame();
@@ -344,6 +362,10 @@ void ViewportPanel::draw(StudioModel& model) {
   handleMouse(model, float(w), float(h));
   if (ImGui::IsItemHovered() && ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) resetView(model);
   updateScene(model);  // a pick changes the highlighted feature
+  if (sv.spin && sv.mode != SceneMode::Frame) {
+    view_.yaw_rad += kSpinRadPerFrame;
+    dirty_ = true;
+  }
   if (target_->width() != w || target_->height() != h) dirty_ = true;
   if (dirty_) renderScene(model, w, h);
 

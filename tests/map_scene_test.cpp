@@ -419,6 +419,41 @@ TEST(MapSceneGl, SmallMapWithAPickedSurfaceMatchesTheGolden) {
   expectMatchesGolden(r.last_frame_bgr(view).clone(), "studio_map_scene_small.png");
 }
 
+// The localisation debugger's hypothesis in Hypothesis mode: the model's
+// features, the query's moved over them, correspondence lines, and the
+// picked query surface in the inspector. Checked loosely, saved for a look.
+TEST(MapSceneGl, HypothesisModeShowsModelQueryAndTheirLinks) {
+  const LocalModel lm = handModel(4, Eigen::Vector3d::Zero());
+  LocalModel query = handModel(-1, Eigen::Vector3d::Zero());
+  Hypothesis h;
+  h.model = 4;
+  h.T_model_query.linear() = Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  h.T_model_query.translation() = Eigen::Vector3d(0.15, 0.05, -0.1);
+  recognition::FeatureMatch m0, m1, l0;
+  m0.query = 0, m0.model = 0, m0.direction_llr = 3;
+  m1.query = 1, m1.model = 1, m1.position_llr = -2;
+  l0.query = 0, l0.model = 0, l0.direction_llr = 1;
+  h.surfaces = {m0, m1};
+  h.lines = {l0};
+  StudioModel model;
+  SceneView& sv = model.view().scene;
+  sv.mode = SceneMode::Hypothesis;
+  sv.hypothesis = {&lm, &query, &h, PinholeIntrinsics{640, 480, 525, 525, 319.5, 239.5}, 1};
+  sv.options.picked = {FeatureRef::Kind::Surface, -1, 0, true};
+  StudioOptions o;
+  o.backend = "egl";
+  o.frames = 4;
+  o.capture_last_frame = true;
+  RUN_HEADLESS_OR_SKIP(r, model, o);
+  saveForALook(r.last_frame_bgr, "studio-map-scene-hypothesis.png");
+  EXPECT_TRUE(sv.options.picked.query) << "the pick survives while the hypothesis stays";
+  cv::Mat gray, view = r.last_frame_bgr(r.viewport_rect_px);
+  cv::cvtColor(view, gray, cv::COLOR_BGR2GRAY);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(gray, mean, stddev);
+  EXPECT_GT(stddev[0], 15.0) << "the hypothesis view looks blank";
+}
+
 // Real data: the 7-Scenes map (frames 0:500, as `facet map build`) in Map
 // mode beside its recording, with the current frame's cloud at its pose.
 // Checked loosely and saved for a look (studio-map-scene-7scenes.png).

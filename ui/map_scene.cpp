@@ -387,6 +387,10 @@ render::OrbitView frameMapView(const Map& map, const SceneGeometry& geometry, fl
   Eigen::Vector3f center;
   float radius;
   geometry.bounds(&center, &radius);
+  // A fifth of the way towards the cameras: their frusta stay in view too.
+  Eigen::Vector3f cameras = Eigen::Vector3f::Zero();
+  for (const LocalModel& m : map.models) cameras += m.T_map_model.translation().cast<float>();
+  if (!map.models.empty()) center += 0.2f * (cameras / float(map.models.size()) - center);
   view.target = center;
   view.up = mapUp(map);
   // Front: back along the cameras' mean viewing direction, so the default

@@ -54,6 +54,19 @@ struct MapSceneOptions {
   float frustum_depth_m = 0.25f;
 };
 
+// The hypothesis the 3-D view shows in Hypothesis mode. The localisation
+// debugger sets it in StudioView::scene.hypothesis (pointers into its own
+// result; they must stay valid until it changes `version` or clears them;
+// all null: nothing to show).
+struct HypothesisView {
+  const recognition::LocalModel* model = nullptr;  // the map's local model h.model
+  const recognition::LocalModel* query = nullptr;
+  const recognition::Hypothesis* h = nullptr;
+  PinholeIntrinsics camera;  // for the two frusta
+  uint64_t version = 0;      // changes whenever any of the above changes
+  bool valid() const { return model && query && h; }
+};
+
 // What the 3-D view shows (part of StudioView, so tests and scripts set it):
 // the current frame's cloud in its camera frame, the whole map, or the
 // localisation debugger's selected hypothesis.
@@ -67,19 +80,9 @@ struct SceneView {
   // Turntable: the view orbits a little every UI frame (a look around
   // without the mouse; also how the frame rate while orbiting is measured).
   bool spin = false;
+  HypothesisView hypothesis;  // Hypothesis mode: set by the localisation debugger
 };
 
-// The hypothesis the 3-D view shows in Hypothesis mode, fed by the
-// localisation debugger (pointers stay valid until the next change of
-// `version`; all null: nothing to show).
-struct HypothesisView {
-  const recognition::LocalModel* model = nullptr;  // the map's local model h.model
-  const recognition::LocalModel* query = nullptr;
-  const recognition::Hypothesis* h = nullptr;
-  PinholeIntrinsics camera;  // for the two frusta
-  uint64_t version = 0;      // changes whenever any of the above changes
-  bool valid() const { return model && query && h; }
-};
 
 // Alpha of ignored features (grey) and of the query's features in a
 // hypothesis scene: both read as "not part of the map".

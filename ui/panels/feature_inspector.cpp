@@ -85,8 +85,10 @@ bool drawFeatureInspector(const recognition::LocalModel& model, const FeatureRef
   if (smallButton("Close##inspector")) closed = true;
   tooltip("Clear the picked feature (a click on empty space does too)");
   // Values are in the feature's own frame (the local model's camera).
-  ImGui::TextColored(dimTextColor(), "%s %d  \xc2\xb7  %s  \xc2\xb7  its frame", ref.query ? "query" : "local model",
-                     model.id, model.name.c_str());
+  if (ref.query)
+    ImGui::TextColored(dimTextColor(), "the query  \xc2\xb7  its camera frame");
+  else
+    ImGui::TextColored(dimTextColor(), "local model %d  \xc2\xb7  %s  \xc2\xb7  its frame", model.id, model.name.c_str());
   if (ref.index < 0 || size_t(ref.index) >= count) {
     errorText("This feature is no longer in the map.");
     return closed;

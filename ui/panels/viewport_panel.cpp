@@ -138,6 +138,7 @@ void ViewportPanel::pickAt(StudioModel& model, float x_px, float y_px, int width
 
 void ViewportPanel::updateScene(StudioModel& model) {
   SceneView& sv = model.view().scene;
+  hypothesis_ = sv.hypothesis;
   const recognition::Map* map = model.map().map();
   // The first map opened without a recording is what there is to look at.
   if (map && !had_map_ && !model.hasRecording() && sv.mode == SceneMode::Frame) sv.mode = SceneMode::Map;

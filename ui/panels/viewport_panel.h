@@ -7,7 +7,7 @@
 //               and camera frustum, plus the current frame's cloud at its
 //               ground-truth pose when the recording has one;
 //   Hypothesis  the localisation debugger's selected hypothesis
-//               (setHypothesis): model and moved query features and their
+//               (StudioView::scene.hypothesis): model and moved query features and their
 //               correspondences, in the model frame.
 // Left drag orbits, right or middle drag pans, the wheel zooms, double-click
 // or "Reset view" frames everything. A click without a drag picks the
@@ -41,8 +41,6 @@ class ViewportPanel {
   ~ViewportPanel();
   void draw(StudioModel& model);
   void resetView(const StudioModel& model);
-  // The localisation debugger's selected hypothesis (Hypothesis mode).
-  void setHypothesis(const HypothesisView& view) { hypothesis_ = view; }
 
   // Where the 3-D image was shown in the last draw(), in display pixels
   // (top-left origin); empty before the first draw.
@@ -84,7 +82,7 @@ class ViewportPanel {
   render::SceneGeometry scene_, cloud_, composed_;
   bool scene_uploaded_ = false;
   ScenePickIndex pick_index_;
-  HypothesisView hypothesis_;
+  HypothesisView hypothesis_;  // model.view().scene.hypothesis, read each frame
   bool had_map_ = false;
   bool press_inside_ = false;
   ImVec2 press_pos_{0, 0};

@@ -1,7 +1,9 @@
 // Facet Studio's 3-D map view: the cost of one redraw of the 7-Scenes map
 // scene into a 940x470 offscreen target (what the viewport panel gets at
-// 1280x800) with and without the current frame's cloud, of building the
-// scene from the map (buildMapScene) and of one pick. Headless through EGL.
+// 1280x800) with and without the current frame's cloud and with every
+// surface outlined, of building the scene from the map (buildMapScene), of
+// one pick, and of the whole studio frame while the view orbits (the app's
+// own loop, BM_StudioFrameOrbitingMap). Headless through EGL.
 //
 // The map: FACET_VIEW_BENCH_MAP=path.facetmap, else built here from frames
 // 0:500 of ../shared/data/7scenes-redkitchen-seq01 (like `facet map build
@@ -37,7 +39,7 @@ constexpr int kWidth = 940, kHeight = 470;  // the 3-D view's image at 1280x800
 struct Fixture {
   std::string skip;  // why the benchmarks cannot run ("" when they can)
   recognition::Map map;
-  render::SceneGeometry scene, cloud;
+  render::SceneGeometry scene, scene_with_edges, cloud;
   ui::ScenePickIndex index;
   render::OrbitView view;
   std::unique_ptr<render::GlContext> ctx;
@@ -70,10 +72,9 @@ Fixture& fixture() {
       return f;
     }
     ui::MapSceneOptions options;
-    if (std::getenv("NOEDGES")) options.edges = false;
-    if (std::getenv("TRIS_ONLY")) options.edges = options.lines = options.frusta = false;
-    if (std::getenv("LINES_ONLY")) options.surfaces = false;
     ui::buildMapScene(f.map, options, &f.scene, &f.index);
+    options.edges = true;  // every surface outlined (the "Edges" toggle)
+    ui::buildMapScene(f.map, options, &f.scene_with_edges);
     f.view = ui::frameMapView(f.map, f.scene, 0.9f);
     // The current frame's cloud at its pose, at the studio's stride of 2.
     if (rec && rec->size() > 0 && rec->info(0).T_world_camera) {
@@ -100,14 +101,14 @@ Fixture& fixture() {
   return f;
 }
 
-void drawScene(benchmark::State& state, bool with_cloud) {
+void drawScene(benchmark::State& state, bool with_cloud, bool edges = false) {
   Fixture& f = fixture();
   if (!f.skip.empty()) return state.SkipWithError(f.skip.c_str());
   if (!f.ctx) return state.SkipWithError("the GL context is gone (run the draw benchmarks before the studio's)");
   if (with_cloud && f.cloud.points.empty()) return state.SkipWithError("the recording's first frame has no pose");
   render::OffscreenTarget target(kWidth, kHeight);
   render::SceneRenderer map_renderer, cloud_renderer;
-  map_renderer.upload(f.scene);
+  map_renderer.upload(edges ? f.scene_with_edges : f.scene);
   cloud_renderer.upload(f.cloud);
   render::OrbitView view = f.view;
   for (auto _ : state) {
@@ -125,6 +126,7 @@ void drawScene(benchmark::State& state, bool with_cloud) {
   }
   render::OffscreenTarget::unbind();
   state.counters["triangles"] = double(map_renderer.triangleCount());
+  state.counters["line_vertices"] = double(map_renderer.lineVertexCount());
   state.counters["points"] = double(with_cloud ? cloud_renderer.pointCount() : 0);
 }
 
@@ -145,6 +147,7 @@ void BM_DrawNothing(benchmark::State& state) {
 }
 BENCHMARK(BM_DrawNothing)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 void BM_DrawMapSceneWithCloud(benchmark::State& state) { drawScene(state, true); }
+void BM_DrawMapSceneWithEdges(benchmark::State& state) { drawScene(state, false, true); }
 
 void BM_BuildMapScene(benchmark::State& state) {
   Fixture& f = fixture();
@@ -222,6 +225,7 @@ void BM_StudioFrameOrbitingMap(benchmark::State& state) {
 
 BENCHMARK(BM_DrawMapScene)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DrawMapSceneWithCloud)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DrawMapSceneWithEdges)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_BuildMapScene)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PickFeature)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_StudioFrameOrbitingMap)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond)->Iterations(2);

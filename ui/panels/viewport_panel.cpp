@@ -230,7 +230,7 @@ void ViewportPanel::renderScene(const StudioModel& model, int width_px, int heig
     render::DrawStyle s = style_;
     // The frame cloud, when shown, is part of the uploaded scene, drawn in
     // 1 px points: wider ones take llvmpipe's wide-point stage (a quad per
-    // point on the UI thread), ~25 ms more per redraw of 35k points.
+    // point on the UI thread), which doubled the studio's frame time here.
     s.point_size_px = 1.f;
     scene_renderer_->draw(camera, width_px, height_px, s);
   }

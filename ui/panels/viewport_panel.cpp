@@ -48,6 +48,7 @@ bool ViewportPanel::SceneKey::operator==(const SceneKey& o) const {
 ViewportPanel::ViewportPanel()
     : frame_renderer_(std::make_unique<render::SceneRenderer>()),
       scene_renderer_(std::make_unique<render::SceneRenderer>()),
+      cloud_renderer_(std::make_unique<render::SceneRenderer>()),
       target_(std::make_unique<render::OffscreenTarget>(64, 64)) {
   // The cloud is drawn at a pixel stride of 2 (see StudioModelOptions): 3 px
   // points close the gaps between neighbours at the default framing.
@@ -204,14 +205,8 @@ void ViewportPanel::updateScene(StudioModel& model) {
   }
   if (want_cloud != cloud_shown_) cloud_shown_ = want_cloud, scene_uploaded_ = false;
   if (!scene_uploaded_) {
-    if (cloud_shown_) {
-      composed_ = scene_;
-      composed_.points = cloud_.points;
-      composed_.lines.insert(composed_.lines.end(), cloud_.lines.begin(), cloud_.lines.end());
-      scene_renderer_->upload(composed_);
-    } else {
-      scene_renderer_->upload(scene_);
-    }
+    scene_renderer_->upload(scene_);
+    cloud_renderer_->upload(cloud_shown_ ? cloud_ : render::SceneGeometry());
     scene_uploaded_ = true;
     dirty_ = true;
   }
@@ -228,11 +223,16 @@ void ViewportPanel::renderScene(const StudioModel& model, int width_px, int heig
     frame_renderer_->draw(camera, width_px, height_px, style_);
   } else {
     render::DrawStyle s = style_;
-    // The frame cloud, when shown, is part of the uploaded scene, drawn in
-    // 1 px points: wider ones take llvmpipe's wide-point stage (a quad per
-    // point on the UI thread), which doubled the studio's frame time here.
-    s.point_size_px = 1.f;
     scene_renderer_->draw(camera, width_px, height_px, s);
+    if (cloud_shown_) {
+      // The frame cloud after the whole map, in 1 px points: wider points
+      // take llvmpipe's wide-point stage (a quad per point on the UI
+      // thread), and drawn between the map's triangles and lines they made
+      // the studio's frame ~2x slower (bench/studio_view_bench.cpp).
+      s.clear = false;
+      s.point_size_px = 1.f;
+      cloud_renderer_->draw(camera, width_px, height_px, s);
+    }
   }
   // Finish here so the time shown is the scene's, not smeared into the UI's.
   glFinish();

@@ -60,6 +60,7 @@ class ViewportPanel {
 
   std::unique_ptr<render::SceneRenderer> frame_renderer_;  // Frame mode: the camera-frame cloud
   std::unique_ptr<render::SceneRenderer> scene_renderer_;  // Map / Hypothesis geometry
+  std::unique_ptr<render::SceneRenderer> cloud_renderer_;  // Map mode: the frame's cloud at its pose
   std::unique_ptr<render::OffscreenTarget> target_;
   render::OrbitView view_;
   render::DrawStyle style_;
@@ -78,8 +79,8 @@ class ViewportPanel {
   uint64_t cloud_frame_version_ = ~uint64_t(0);
   bool cloud_shown_ = false;  // the frame cloud is part of the Map scene now
   // scene_: the map or hypothesis scene (as built); cloud_: the frame's
-  // cloud at its pose; composed_: both, what is uploaded while the cloud shows.
-  render::SceneGeometry scene_, cloud_, composed_;
+  // cloud at its pose (map frame).
+  render::SceneGeometry scene_, cloud_;
   bool scene_uploaded_ = false;
   ScenePickIndex pick_index_;
   HypothesisView hypothesis_;  // model.view().scene.hypothesis, read each frame

@@ -248,6 +248,37 @@ TEST(MapScene, PickedFeatureIsDrawnInTheAccentColour) {
   EXPECT_NE(g.triangles[12].g, 200);
 }
 
+TEST(MapScene, AClickPicksSelectsTheModelAndAMissClearsOnlyThePick) {
+  facet::test::TempDir tmp;
+  maps::MapDatabase::create(tmp / "hand.facetmap", handMap());
+  StudioModel model;
+  ASSERT_TRUE(model.map().openMap(tmp / "hand.facetmap")) << model.map().lastMessage();
+  SceneView& sv = model.view().scene;
+  sv.mode = SceneMode::Map;
+  SceneGeometry g;
+  ScenePickIndex index;
+  buildMapScene(*model.map().map(), sv.options, &g, &index);
+  auto click = [&](const Eigen::Vector3f& o, const Eigen::Vector3f& d) {
+    return applyPick(pickFeature(index, o, d, 0.01f), &sv, model.map().selectedId(),
+                     [&](int id) { model.map().selectModel(id); });
+  };
+  // Model 9's wall: picked, and model 9 selected in the map editor.
+  EXPECT_TRUE(click(Eigen::Vector3f(5.2f, 0.1f, 0), Eigen::Vector3f(0, 0, 1)));
+  EXPECT_EQ(sv.options.picked, (FeatureRef{FeatureRef::Kind::Surface, 9, 0, false}));
+  EXPECT_EQ(model.map().selectedId(), 9);
+  // The same click again changes nothing.
+  EXPECT_FALSE(click(Eigen::Vector3f(5.2f, 0.1f, 0), Eigen::Vector3f(0, 0, 1)));
+  // Empty space: the pick goes, the selection stays.
+  EXPECT_TRUE(click(Eigen::Vector3f(2.5f, 0, 0), Eigen::Vector3f(0, 0, 1)));
+  EXPECT_FALSE(sv.options.picked.valid());
+  EXPECT_EQ(model.map().selectedId(), 9);
+  // In Hypothesis mode a pick selects nothing in the map.
+  sv.mode = SceneMode::Hypothesis;
+  click(Eigen::Vector3f(0.2f, 0.1f, 0), Eigen::Vector3f(0, 0, 1));
+  EXPECT_EQ(sv.options.picked.model_id, 4);
+  EXPECT_EQ(model.map().selectedId(), 9);
+}
+
 TEST(MapScene, ViewRayGoesThroughThePixel) {
   const render::ViewCamera cam =
       render::ViewCamera::lookAt(Eigen::Vector3f(0, 0, 5), Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitY());

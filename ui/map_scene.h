@@ -136,6 +136,19 @@ void buildHypothesisScene(const recognition::LocalModel& model, const recognitio
 PickHit pickFeature(const ScenePickIndex& index, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir,
                     float tolerance_rad);
 
+// What a click in the 3-D view does with its pick: the hit (or nothing, on
+// a miss) becomes view->options.picked, and in Map mode a hit also selects
+// its local model in the map editor (`select_model`, StudioMap::selectModel).
+// Returns whether the pick changed.
+template <class SelectModel>
+bool applyPick(const PickHit& hit, SceneView* view, int selected_model_id, SelectModel&& select_model) {
+  const bool changed = view->options.picked != hit.feature;
+  view->options.picked = hit.feature;
+  if (hit.hit() && view->mode == SceneMode::Map && !hit.feature.query && hit.feature.model_id != selected_model_id)
+    select_model(hit.feature.model_id);
+  return changed;
+}
+
 // The map frame's "up": against gravity where the local models know it,
 // else the mean of their cameras' -y (cameras are mostly held upright).
 Eigen::Vector3f mapUp(const recognition::Map& map);

@@ -131,10 +131,8 @@ void ViewportPanel::pickAt(StudioModel& model, float x_px, float y_px, int width
   Eigen::Vector3f o, d;
   viewRay(view_.camera(kFovY_rad), x_px, y_px, width_px, height_px, &o, &d);
   const PickHit hit = pickFeature(pick_index_, o, d, kPickTolerance_px * kFovY_rad / float(std::max(1, height_px)));
-  sv.options.picked = hit.feature;
   // Picking a map feature also selects its local model in the map editor.
-  if (hit.hit() && sv.mode == SceneMode::Map && hit.feature.model_id != model.map().selectedId())
-    model.map().selectModel(hit.feature.model_id);
+  applyPick(hit, &sv, model.map().selectedId(), [&](int id) { model.map().selectModel(id); });
 }
 
 void ViewportPanel::updateScene(StudioModel& model) {

@@ -509,6 +509,7 @@ TEST(MapSceneGl, SevenScenesMapInMapMode) {
   model.view().left = LeftPanel::Map;
   ASSERT_TRUE(model.map().openMap(tmp / "kitchen.facetmap")) << model.map().lastMessage();
   model.view().scene.mode = SceneMode::Map;
+  model.view().scene.cloud = true;
   ASSERT_TRUE(model.map().selectModel(model.map().map()->models[3].id));
   StudioOptions o;
   o.backend = "egl";

@@ -76,7 +76,9 @@ struct SceneView {
   // Colouring, toggles and the picked feature; selected_model_id is taken
   // from the map editor's selection each frame.
   MapSceneOptions options;
-  bool cloud = true;  // Map mode: the current frame's cloud at its ground-truth pose
+  // Map mode: the current frame's cloud at its ground-truth pose. Off by
+  // default: with it, orbiting on llvmpipe drops from ~50 to ~25 frames/s.
+  bool cloud = false;
   // Turntable: the view orbits a little every UI frame (a look around
   // without the mouse; also how the frame rate while orbiting is measured).
   bool spin = false;

@@ -292,7 +292,7 @@ void ViewportPanel::drawToolbar(StudioModel& model) {
     if (!posed) ImGui::BeginDisabled();
     checkbox("Cloud", &sv.cloud);
     if (!posed) ImGui::EndDisabled();
-    tooltip(posed ? "The current frame's cloud at its ground-truth pose"
+    tooltip(posed ? "The current frame's cloud at its ground-truth pose (orbiting gets slower)"
                   : "Needs a recording with ground-truth poses and a decoded frame");
   }
 }

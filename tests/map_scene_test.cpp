@@ -101,6 +101,32 @@ TEST(MapScene, CountsVerticesPerSurfaceLineAndFrustum) {
   EXPECT_EQ(g.lines.size(), 2u * 16);
 }
 
+TEST(MapScene, DecimationMergesCloseOutlineVerticesOnly) {
+  Map map = handMap();
+  map.models.resize(1);
+  // A fan over a pixel-stepped edge: 200 vertices 5 mm apart along x.
+  ModelSurface& wall = map.models[0].surfaces[0];
+  wall.outline_m = {Eigen::Vector3f(0, -1, 3)};
+  for (int i = 0; i < 200; ++i) wall.outline_m.push_back(Eigen::Vector3f(-0.5f + 0.005f * i, 0.5f, 3));
+  wall.outline_triangles.clear();
+  for (uint32_t i = 1; i + 1 < 201; ++i) wall.outline_triangles.insert(wall.outline_triangles.end(), {0u, i, i + 1});
+  MapSceneOptions o = bare();
+  o.lines = false;
+  o.decimate_m = 0;
+  SceneGeometry full, coarse;
+  buildMapScene(map, o, &full);
+  o.decimate_m = 0.04f;
+  buildMapScene(map, o, &coarse);
+  EXPECT_EQ(full.triangles.size(), 3u * (199 + 2));
+  // 1 m of edge in 4 cm cells: ~25 triangles left of 199, plus the floor's 2.
+  EXPECT_LT(coarse.triangles.size(), 3u * 40);
+  EXPECT_GT(coarse.triangles.size(), 3u * 20);
+  // The floor's 2 m rectangle keeps its two triangles either way.
+  EXPECT_EQ(std::count_if(coarse.triangles.begin(), coarse.triangles.end(),
+                          [](const ColoredVertex& v) { return std::abs(v.y - 1.2f) < 1e-6f; }),
+            6);
+}
+
 TEST(MapScene, PosesMoveEveryVertexIntoTheMapFrame) {
   Map map = handMap();
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <exception>
 #include <memory>
+#include <unordered_map>
 
 #include "core/descriptors/descriptor_spec.h"
 #include "core/features/lines.h"
@@ -128,6 +129,28 @@ void boundaryEdges(const std::vector<uint32_t>& tris, std::vector<std::pair<uint
   }
 }
 
+// Vertex clustering: every vertex moves to the first vertex of its grid
+// cell, and triangles left with two equal corners are dropped. Planar
+// outlines stay planar; a cell is small beside the surfaces drawn.
+void decimate(const std::vector<Eigen::Vector3f>& v, float cell_m, std::vector<uint32_t>* tris) {
+  std::unordered_map<uint64_t, uint32_t> first_in_cell;
+  first_in_cell.reserve(v.size());
+  std::vector<uint32_t> remap(v.size());
+  const float inv = 1.f / cell_m;
+  for (size_t i = 0; i < v.size(); ++i) {
+    uint64_t key = 0;
+    for (int k = 0; k < 3; ++k) key = key * 2097152u + (uint64_t(int64_t(std::floor(v[i][k] * inv)) + 1048576) & 2097151u);
+    remap[i] = first_in_cell.emplace(key, uint32_t(i)).first->second;
+  }
+  size_t kept = 0;
+  for (size_t t = 0; t + 2 < tris->size(); t += 3) {
+    const uint32_t a = remap[(*tris)[t]], b = remap[(*tris)[t + 1]], c = remap[(*tris)[t + 2]];
+    if (a == b || b == c || a == c) continue;
+    (*tris)[kept++] = a, (*tris)[kept++] = b, (*tris)[kept++] = c;
+  }
+  tris->resize(kept);
+}
+
 void appendSurface(const ModelSurface& s, int index, const Eigen::Isometry3f& T_scene_model, const FeatureRef& ref,
                    const Style& st, SceneGeometry* out, ScenePickIndex* pick) {
   const Eigen::Vector3f n_scene = (T_scene_model.linear() * s.n.cast<float>()).normalized();
@@ -143,6 +166,7 @@ void appendSurface(const ModelSurface& s, int index, const Eigen::Isometry3f& T_
     v.reserve(nv);
     for (const Eigen::Vector3f& p : s.outline_m) v.push_back(T_scene_model * p);
     tris.assign(s.outline_triangles.begin(), s.outline_triangles.end() - s.outline_triangles.size() % 3);
+    if (st.options->decimate_m > 0) decimate(v, st.options->decimate_m, &tris);
   } else {
     const Eigen::Vector4d& e = s.extent_m;
     if (!(e[1] > e[0] && e[3] > e[2])) return;  // nothing to draw

@@ -49,6 +49,11 @@ struct MapSceneOptions {
   // outlines of a 15-model map cost ~10 ms a redraw. The selected local
   // model and the picked feature are always outlined (their highlight).
   bool edges = false;
+  // Outline vertices closer than this (a grid of cells this size in the
+  // scene frame) are merged before drawing and picking, and the triangles
+  // they collapse dropped: the pixel-stepped outlines of real maps have far
+  // more vertices than a view needs. 0: every vertex.
+  float decimate_m = 0.04f;
   int selected_model_id = -1;  // drawn brighter, its frustum in the accent colour
   FeatureRef picked;           // drawn in the accent colour
   float frustum_depth_m = 0.25f;

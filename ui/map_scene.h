@@ -45,9 +45,9 @@ struct MapSceneOptions {
   bool lines = true;
   bool frusta = true;
   // Dark outlines along every surface's boundary (the segments read as
-  // separate pieces). Off by default: on llvmpipe the pixel-stepped
-  // outlines of a 15-model map cost ~10 ms a redraw. The selected local
-  // model and the picked feature are always outlined (their highlight).
+  // separate pieces). Off by default: on llvmpipe the outlines of the
+  // 15-model 7-Scenes map cost ~5 ms a redraw (~7 ms without). The selected
+  // local model and the picked feature are always outlined (their highlight).
   bool edges = false;
   // Outline vertices closer than this (a grid of cells this size in the
   // scene frame) are merged before drawing and picking, and the triangles

@@ -281,7 +281,7 @@ void ViewportPanel::drawToolbar(StudioModel& model) {
   checkbox("Frusta", &sv.options.frusta);
   ImGui::SameLine();
   checkbox("Edges", &sv.options.edges);
-  tooltip("Outline every surface (the selected local model always is); costs ~10 ms a redraw on llvmpipe");
+  tooltip("Outline every surface (the selected local model always is); slows orbiting on llvmpipe");
   ImGui::SameLine();
   checkbox("Spin", &model.view().scene.spin);
   tooltip("Turntable: orbit the view slowly");

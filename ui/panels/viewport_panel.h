@@ -16,8 +16,11 @@
 //
 // The scene is redrawn only when something it shows, the view or the panel
 // size changed; the geometry is rebuilt and uploaded only when the map, the
-// options, the selection or the hypothesis changed. Owns GL objects:
-// destroy it before the context.
+// options, the selection or the hypothesis changed. While orbiting it is
+// redrawn every frame: with the 7-Scenes map (15 local models, 17k
+// triangles after decimation) a whole studio frame takes ~15 ms on
+// llvmpipe, ~30 ms with the frame cloud shown (bench/studio_view_bench.cpp).
+// Owns GL objects: destroy it before the context.
 #pragma once
 
 #include <imgui.h>

@@ -444,6 +444,11 @@ TEST(StudioLocalizeGl, PanelShowsTheResult) {
   o.frames = 4;
   o.capture_last_frame = true;
   RUN_HEADLESS_OR_SKIP(r, model, o);
+  // The 3-D view follows the selected hypothesis (studio_app.cpp followHypothesis).
+  EXPECT_EQ(model.view().scene.mode, SceneMode::Hypothesis);
+  EXPECT_TRUE(model.view().scene.hypothesis.valid());
+  EXPECT_EQ(model.view().scene.hypothesis.h, loc.selectedHypothesis());
+  EXPECT_EQ(model.view().scene.hypothesis.query, loc.query());
   const cv::Mat& shot = r.last_frame_bgr;
   ASSERT_EQ(shot.size(), cv::Size(1280, 800));
 #ifdef FACET_GLTEST_OUT

@@ -268,6 +268,7 @@ class Session {
       // localisation is rerun, whichever tab is open (the 3-D view shows it too).
       model_.localize().update(model_);
       if (model_.localize().needsRerun(model_)) model_.localize().rerun(model_);
+      followHypothesis();
       handleShortcuts();
       drawPanels();
       ImGui::Render();
@@ -339,6 +340,36 @@ class Session {
     if (std::chrono::duration<double>(Clock::now() - t0).count() < timeout_s * 0.95) burst_frames_ = 3;
   }
 
+  // The 3-D view shows the localisation debugger's selected hypothesis: the
+  // pointers stay valid while the result is shown (the outcome is immutable
+  // and owns its map snapshot), and a new result or selection changes the
+  // version. A new result switches the view to Hypothesis mode once; the
+  // operator may switch back.
+  void followHypothesis() {
+    const StudioLocalize& loc = model_.localize();
+    if (loc.version() == followed_localize_version_) return;
+    followed_localize_version_ = loc.version();
+    SceneView& scene = model_.view().scene;
+    HypothesisView& hv = scene.hypothesis;
+    const recognition::Hypothesis* h = loc.selectedHypothesis();
+    const recognition::Map* map = loc.resultMap();
+    if (!h || !map || h->model < 0 || size_t(h->model) >= map->models.size()) {
+      hv = HypothesisView{};
+      hv.version = loc.version();
+      if (scene.mode == SceneMode::Hypothesis) scene.mode = model_.map().hasMap() ? SceneMode::Map : SceneMode::Frame;
+      return;
+    }
+    hv.model = &map->models[size_t(h->model)];
+    hv.query = loc.query();
+    hv.h = h;
+    hv.camera = map->camera;
+    hv.version = loc.version();
+    if (loc.outcome() != followed_outcome_) {
+      followed_outcome_ = loc.outcome();
+      scene.mode = SceneMode::Hypothesis;
+    }
+  }
+
   void handleShortcuts() {
     const ImGuiIO& io = ImGui::GetIO();
     if (io.WantTextInput) return;  // typing a path: the keys are text
@@ -404,7 +435,9 @@ class Session {
   GLFWwindow* window_;
   bool quit_requested_ = false;
   int burst_frames_ = 0;  // frames to draw without waiting for input
-  int left_shown_ = -1, right_shown_ = -1;  // tabs visible in the last frame (drawTabStrip)
+  int left_shown_ = -1, right_shown_ = -1;
+  uint64_t followed_localize_version_ = 0;       // followHypothesis()
+  const LocalizeOutcome* followed_outcome_ = nullptr;  // tabs visible in the last frame (drawTabStrip)
   StatusInfo status_;
   ImGuiContextScope imgui_;
   GlfwBackendScope glfw_;

@@ -24,6 +24,10 @@ void noteScriptTarget(const char* label) {
   std::string name = std::string(window->Name);
   // Child windows are named "Parent/child_XXXX": targets belong to the top window.
   const ImGuiWindow* root = window->RootWindow ? window->RootWindow : window;
+  // A combo's or a menu's popup belongs to the panel that opened it, so its
+  // items are "3-D view/Map", not "Combo_00/Map".
+  while ((root->Flags & ImGuiWindowFlags_Popup) && root->ParentWindow)
+    root = root->ParentWindow->RootWindow ? root->ParentWindow->RootWindow : root->ParentWindow;
   name = root->Name;
   if (name.rfind("##", 0) == 0) name.erase(0, 2);  // "##left tabs" -> "left tabs"
   name = visibleLabel(name.c_str()) + "/" + visibleLabel(label);

@@ -187,7 +187,7 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
                                                "a new keyframe after the motion below", "every N-th frame",
                                                "the listed frames"};
   fieldLabel("Frames", label_w);
-  if (ImGui::BeginCombo("##selection", form_.selection.c_str())) {
+  if (beginCombo("##selection", form_.selection.c_str())) {
     for (size_t i = 0; i < 4; ++i) {
       if (selectable(kSelections[i], form_.selection == kSelections[i])) form_.selection = kSelections[i];
       tooltip(kSelectionHelp[i]);
@@ -254,7 +254,7 @@ void BuilderPanel::drawFeatures(StudioModel& model) {
   const recognition::Map& m = *map.map();
   const recognition::LocalModel* sel = map.selected();
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::BeginCombo("##model", sel ? modelLabel(*sel).c_str() : "choose a local model")) {
+  if (beginCombo("##model", sel ? modelLabel(*sel).c_str() : "choose a local model")) {
     for (const recognition::LocalModel& lm : m.models)
       if (selectable(modelLabel(lm).c_str(), sel && sel->id == lm.id)) map.selectModel(lm.id);
     ImGui::EndCombo();

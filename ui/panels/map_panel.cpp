@@ -176,7 +176,7 @@ void MapPanel::drawSelected(StudioMap& map) {
   const float delete_w = ImGui::CalcTextSize("Delete").x + 2 * ImGui::GetStyle().FramePadding.x;
   ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - merge_w - delete_w -
                           2 * ImGui::GetStyle().ItemSpacing.x);
-  if (ImGui::BeginCombo("##merge", preview.c_str())) {
+  if (beginCombo("##merge", preview.c_str())) {
     for (const recognition::LocalModel& other : m.models) {
       if (other.id == id) continue;
       if (selectable(modelLabel(other).c_str(), other.id == merge_target_id_)) merge_target_id_ = other.id;

@@ -106,7 +106,7 @@ void RecordingPanel::draw(StudioModel& model) {
   ImGui::TextColored(dimTextColor(), "Format");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(110);
-  if (ImGui::BeginCombo("##format", formats[size_t(format_index_)].c_str())) {
+  if (beginCombo("##format", formats[size_t(format_index_)].c_str())) {
     for (size_t i = 0; i < formats.size(); ++i)
       if (selectable(formats[i].c_str(), int(i) == format_index_)) format_index_ = int(i);
     ImGui::EndCombo();

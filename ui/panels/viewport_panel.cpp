@@ -246,7 +246,7 @@ void ViewportPanel::drawToolbar(StudioModel& model) {
   tooltip("Frame everything shown (double-click in the view does too)");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(120);
-  if (ImGui::BeginCombo("##scene-mode", modeName(sv.mode))) {
+  if (beginCombo("##scene-mode", modeName(sv.mode))) {
     for (SceneMode m : {SceneMode::Frame, SceneMode::Map, SceneMode::Hypothesis})
       if (selectable(modeName(m), sv.mode == m)) sv.mode = m;
     ImGui::EndCombo();
@@ -267,7 +267,7 @@ void ViewportPanel::drawToolbar(StudioModel& model) {
   }
   ImGui::SameLine();
   ImGui::SetNextItemWidth(120);
-  if (ImGui::BeginCombo("##color-by", colorByName(sv.options.color_by))) {
+  if (beginCombo("##color-by", colorByName(sv.options.color_by))) {
     for (ColorBy c : {ColorBy::Segment, ColorBy::Normal, ColorBy::Descriptor})
       if (selectable(colorByName(c), sv.options.color_by == c)) sv.options.color_by = c;
     ImGui::EndCombo();

@@ -92,6 +92,11 @@ inline bool inputTextMultiline(const char* label, std::string* text, const ImVec
   noteScriptTarget(label);
   return changed;
 }
+inline bool beginCombo(const char* label, const char* preview, ImGuiComboFlags flags = 0) {
+  const bool open = ImGui::BeginCombo(label, preview, flags);
+  noteScriptTarget(label);
+  return open;
+}
 inline bool collapsingHeader(const char* label, ImGuiTreeNodeFlags flags = 0) {
   const bool open = ImGui::CollapsingHeader(label, flags);
   noteScriptTarget(label);

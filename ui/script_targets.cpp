@@ -21,19 +21,25 @@ std::string visibleLabel(const char* label) {
 void noteScriptTarget(const char* label) {
   const ImGuiWindow* window = ImGui::GetCurrentWindowRead();
   if (!window) return;
-  std::string name = std::string(window->Name);
   // Child windows are named "Parent/child_XXXX": targets belong to the top window.
   const ImGuiWindow* root = window->RootWindow ? window->RootWindow : window;
   // A combo's or a menu's popup belongs to the panel that opened it, so its
   // items are "3-D view/Map", not "Combo_00/Map".
   while ((root->Flags & ImGuiWindowFlags_Popup) && root->ParentWindow)
     root = root->ParentWindow->RootWindow ? root->ParentWindow->RootWindow : root->ParentWindow;
-  name = root->Name;
+  std::string name = root->Name;
   if (name.rfind("##", 0) == 0) name.erase(0, 2);  // "##left tabs" -> "left tabs"
-  name = visibleLabel(name.c_str()) + "/" + visibleLabel(label);
-  for (const ScriptTarget& t : g_current)
-    if (t.name == name) return;
-  g_current.push_back({name, ImGui::GetItemRectMin(), ImGui::GetItemRectMax()});
+  const std::string window_name = visibleLabel(name.c_str());
+  auto add = [&](const std::string& target) {
+    for (const ScriptTarget& t : g_current)
+      if (t.name == target) return;
+    g_current.push_back({target, ImGui::GetItemRectMin(), ImGui::GetItemRectMax()});
+  };
+  add(window_name + "/" + visibleLabel(label));
+  // "Save as##map" is also "Map/Save as##map": two widgets that show the same
+  // text stay apart by their ids.
+  const std::string full(label);
+  if (full.find("##") != std::string::npos && full.rfind("##", 0) != 0) add(window_name + "/" + full);
 }
 
 void beginScriptTargetFrame() {

@@ -6,7 +6,8 @@
 // ui/panels/widgets.h, which call noteScriptTarget() after the widget. A
 // target's name is "<window title>/<label>" with ImGui's "##id" suffix
 // removed (a label that is only "##id" is named by the id); a label shared
-// by two widgets of one window keeps the first.
+// by two widgets of one window keeps the first (each is also named by its
+// full label, "Window/Replace##empty").
 #pragma once
 
 #include <imgui.h>

@@ -25,7 +25,7 @@ double nowSeconds() {
 const std::map<std::string, std::pair<int, int>>& verbs() {
   static const std::map<std::string, std::pair<int, int>> v = {
       {"open-recording", {1, 2}}, {"open-map", {1, 1}}, {"frame", {1, 1}},      {"tab", {1, 1}},
-      {"click", {1, 1}},          {"double-click", {1, 1}}, {"click-at", {2, 2}}, {"drag", {4, 6}},
+      {"click", {1, 3}},          {"double-click", {1, 3}}, {"click-at", {2, 2}}, {"drag", {4, 6}},
       {"wheel", {3, 3}},          {"key", {1, 3}},      {"type", {1, 1}},       {"wait", {1, 1}},
       {"wait-jobs", {0, 1}},      {"screenshot", {1, 1}}, {"measure", {1, 1}},  {"quit", {0, 0}},
   };
@@ -137,6 +137,13 @@ std::vector<ScriptCommand> parseScript(const std::string& text, const std::files
     };
     if (c.verb == "frame" || c.verb == "wait" || c.verb == "wait-jobs") numbers(0, 1);
     if (c.verb == "click-at" || c.verb == "wheel") numbers(0, 3);
+    if (c.verb == "click" || c.verb == "double-click") {
+      numbers(1, 3);
+      for (size_t k = 1; k < c.args.size(); ++k) {
+        const double f = std::stod(c.args[k]);
+        if (f < 0 || f > 1) bad("click: the position inside the widget '" + c.args[k] + "' is not within 0..1");
+      }
+    }
     if (c.verb == "drag") {
       numbers(0, 4);
       for (size_t k = 4; k < c.args.size(); ++k) {
@@ -203,9 +210,10 @@ void ScriptRunner::afterFrame(double frame_ms) {
   if (measuring_) frame_ms_.push_back(frame_ms);
 }
 
-ImVec2 ScriptRunner::targetCentre(const std::string& name) {
+ImVec2 ScriptRunner::targetCentre(const std::string& name, float fx, float fy) {
   const ScriptTarget* t = findScriptTarget(name);
-  return t ? t->center() : ImVec2(-1, -1);
+  if (!t) return ImVec2(-1, -1);
+  return ImVec2(t->min.x + (t->max.x - t->min.x) * fx, t->min.y + (t->max.y - t->min.y) * fy);
 }
 
 // One command's work for this frame. Returns true when the command is done
@@ -249,12 +257,15 @@ bool ScriptRunner::step(ImGuiIO& io, StudioModel& model) {
     return true;
   }
   if (c.verb == "click" || c.verb == "double-click" || c.verb == "click-at") {
+    // Where inside the widget (fractions of its box; the centre by default).
+    const float fx = c.verb != "click-at" && c.args.size() > 1 ? float(num(1)) : 0.5f;
+    const float fy = c.verb != "click-at" && c.args.size() > 2 ? float(num(2)) : 0.5f;
     if (phase_ == 0) {
       ImVec2 at;
       if (c.verb == "click-at") {
         at = ImVec2(float(num(0)), float(num(1)));
       } else {
-        at = targetCentre(c.args[0]);
+        at = targetCentre(c.args[0], fx, fy);
         if (at.x < 0) {
           // The widget may appear a frame or two later (a tab just switched).
           if (++retries_ < 10) return false;
@@ -280,7 +291,7 @@ bool ScriptRunner::step(ImGuiIO& io, StudioModel& model) {
     if (phase_ == 1 && c.verb != "click-at") {
       // Press only once the target stands still: an edit in the frame before
       // (a message line that wraps, a row added) may have moved it.
-      const ImVec2 now = targetCentre(c.args[0]);
+      const ImVec2 now = targetCentre(c.args[0], fx, fy);
       if (now.x >= 0 && (std::abs(now.x - mouse_.x) > 0.5f || std::abs(now.y - mouse_.y) > 0.5f) && ++retries_ < 10) {
         mouse_ = now;
         return false;

@@ -7,9 +7,11 @@
 //   open-map PATH
 //   frame N                           show frame N (0-based)
 //   tab NAME                          Recording|Map|Builder|Settings|Frame|Localise
-//   click TARGET                      a widget by name: "Window/label" or a
-//                                     label unique on screen (ui/script_targets.h)
-//   double-click TARGET
+//   click TARGET [FX [FY]]            a widget by name: "Window/label" or a
+//                                     label unique on screen (ui/script_targets.h),
+//                                     at fractions FX, FY of its box (default 0.5:
+//                                     the centre; 0.75 hits the second of two fields)
+//   double-click TARGET [FX [FY]]
 //   click-at X Y                      display pixels
 //   drag X0 Y0 X1 Y1 [FRAMES] [right] move with a button held
 //   wheel X Y STEPS                   mouse wheel at a point (+ zooms in)
@@ -84,7 +86,7 @@ class ScriptRunner {
  private:
   bool step(ImGuiIO& io, StudioModel& model);  // one command's work this frame; true when it is done
   void fail(const std::string& message);
-  ImVec2 targetCentre(const std::string& name);
+  ImVec2 targetCentre(const std::string& name, float fx = 0.5f, float fy = 0.5f);
 
   std::vector<ScriptCommand> commands_;
   std::filesystem::path file_;

@@ -88,7 +88,7 @@ void BuilderPanel::drawJob(StudioModel& model) {
   }
   // The outcome of this panel's last job (another panel shows its own).
   if (jobs.finishedCount() > 0 && (jobs.title() == kAddModelJob || jobs.title() == kBuildMapJob)) {
-    const std::string line = jobs.title() + ": " + jobs.lastMessage();
+    const std::string& line = jobs.lastMessage();  // "Build map: built ..." (the runner names the job)
     if (jobs.lastFailed())
       errorText(line);
     else
@@ -146,14 +146,14 @@ void BuilderPanel::drawAddModel(StudioModel& model) {
   ImGui::TextColored(dimTextColor(), "current \xc2\xb1");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 2.5f);
-  ImGui::InputInt("##k", &around_k_, 0, 0);
+  inputInt("##k", &around_k_, 0, 0);
   around_k_ = std::clamp(around_k_, 0, 16);
   tooltip("How many frames on each side of the current one");
   ImGui::SameLine();
   ImGui::TextColored(dimTextColor(), "by");
   ImGui::SameLine();
   ImGui::SetNextItemWidth(ImGui::GetFontSize() * 2.5f);
-  ImGui::InputInt("##step", &around_step_, 0, 0);
+  inputInt("##step", &around_step_, 0, 0);
   around_step_ = std::clamp(around_step_, 1, 60);
   tooltip("Frames between the fused views");
   ImGui::SameLine();
@@ -198,17 +198,17 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
   const bool keyframes = form_.selection == "auto" || form_.selection == "keyframes";
   if (form_.selection == "every" || form_.selection == "auto") {
     fieldLabel("Every N", label_w);
-    ImGui::InputInt("##everyn", &form_.every_n);
+    inputInt("##everyn", &form_.every_n);
     form_.every_n = std::max(1, form_.every_n);
     tooltip("Every N-th frame (auto: when the recording has no poses)");
   }
   if (keyframes) {
     fieldLabel("Keyframe move", label_w);
-    ImGui::InputDouble("##kfm", &form_.keyframe_translation_m, 0.05, 0.1, "%.2f m");
+    inputDouble("##kfm", &form_.keyframe_translation_m, 0.05, 0.1, "%.2f m");
     form_.keyframe_translation_m = std::max(0.0, form_.keyframe_translation_m);
     tooltip("A new keyframe when the camera moved this far from the last one");
     fieldLabel("Keyframe turn", label_w);
-    ImGui::InputDouble("##kft", &form_.keyframe_turn_deg, 5, 10, "%.0f\xc2\xb0");
+    inputDouble("##kft", &form_.keyframe_turn_deg, 5, 10, "%.0f\xc2\xb0");
     form_.keyframe_turn_deg = std::max(0.0, form_.keyframe_turn_deg);
     tooltip("... or when its optical axis turned this much");
   }
@@ -219,13 +219,13 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
   } else {
     fieldLabel("Range", label_w);
     int range[2] = {form_.first, form_.last};
-    ImGui::InputInt2("##range", range);
+    inputInt2("##range", range);
     form_.first = std::max(0, range[0]);
     form_.last = std::max(-1, range[1]);
     tooltip("First and last frame considered (last -1: to the end)");
   }
   fieldLabel("Fuse radius", label_w);
-  ImGui::InputDouble("##fuse", &form_.fuse_radius_m, 0.01, 0.05, "%.2f m");
+  inputDouble("##fuse", &form_.fuse_radius_m, 0.01, 0.05, "%.2f m");
   form_.fuse_radius_m = std::max(0.0, form_.fuse_radius_m);
   tooltip("Selected frames this close to a local model's first camera centre are fused into it (0: never)");
   fieldLabel("Descriptor", label_w);
@@ -234,7 +234,7 @@ void BuilderPanel::drawBuildMap(StudioModel& model) {
   fieldLabel("Output", label_w);
   inputText("##out", &out_path_);
   form_.out_path = out_path_;
-  checkbox("Replace an existing file", &form_.replace);
+  checkbox("Replace an existing file##build", &form_.replace);
   tooltip("Allow the new map to replace a file at the output path (never the open map)");
   ImGui::BeginDisabled(!model.hasRecording() || model.jobs().busy());
   if (button("Build map", ImVec2(-1, 0))) builder_.buildMap(model, form_);

@@ -172,10 +172,10 @@ void SettingsPanel::drawGroup(StudioModel& model, const std::string& group) {
         const auto it = pending_.find(name);
         if (spec->integer) {
           int v = int(it != pending_.end() ? it->second : current);
-          if (ImGui::InputInt("##v", &v, 0, 0)) pending_[name] = v;
+          if (inputInt("##v", &v, 0, 0)) pending_[name] = v;
         } else {
           double v = it != pending_.end() ? it->second : current;
-          if (ImGui::InputDouble("##v", &v, 0, 0, "%.6g")) pending_[name] = v;
+          if (inputDouble("##v", &v, 0, 0, "%.6g")) pending_[name] = v;
         }
         // Applied when the field is left (or Enter): a half-typed number is
         // often out of range and must not be refused keystroke by keystroke.

@@ -259,7 +259,7 @@ void ViewportPanel::drawToolbar(StudioModel& model) {
     ImGui::SameLine();
     ImGui::SetNextItemWidth(95);
     int point_size_px = int(style_.point_size_px);
-    if (ImGui::InputInt("px##point-size", &point_size_px, 1, 1)) {
+    if (inputInt("px##point-size", &point_size_px, 1, 1)) {
       style_.point_size_px = float(std::clamp(point_size_px, 1, 8));
       dirty_ = true;
     }

@@ -6,6 +6,7 @@
 #include <imgui_stdlib.h>
 
 #include <string>
+#include <utility>
 
 #include "ui/script_targets.h"
 
@@ -89,6 +90,31 @@ inline bool inputTextWithHint(const char* label, const char* hint, std::string* 
 inline bool inputTextMultiline(const char* label, std::string* text, const ImVec2& size = ImVec2(0, 0),
                                ImGuiInputTextFlags flags = 0) {
   const bool changed = ImGui::InputTextMultiline(label, text, size, flags);
+  noteScriptTarget(label);
+  return changed;
+}
+// Number fields (ImGui's own arguments after the label).
+template <class... Args>
+bool inputInt(const char* label, Args&&... args) {
+  const bool changed = ImGui::InputInt(label, std::forward<Args>(args)...);
+  noteScriptTarget(label);
+  return changed;
+}
+template <class... Args>
+bool inputInt2(const char* label, Args&&... args) {
+  const bool changed = ImGui::InputInt2(label, std::forward<Args>(args)...);
+  noteScriptTarget(label);
+  return changed;
+}
+template <class... Args>
+bool inputDouble(const char* label, Args&&... args) {
+  const bool changed = ImGui::InputDouble(label, std::forward<Args>(args)...);
+  noteScriptTarget(label);
+  return changed;
+}
+template <class... Args>
+bool inputFloat(const char* label, Args&&... args) {
+  const bool changed = ImGui::InputFloat(label, std::forward<Args>(args)...);
   noteScriptTarget(label);
   return changed;
 }

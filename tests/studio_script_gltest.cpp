@@ -59,7 +59,8 @@ TEST(StudioScript, ErrorsNameTheFileAndLine) {
   EXPECT_NE(message("wait 1\nclik Undo\n").find("demo.script"), std::string::npos);
   EXPECT_NE(message("wait 1\nclik Undo\n").find("line 2: unknown command 'clik'"), std::string::npos);
   EXPECT_NE(message("wait x\n").find("'x' is not a number"), std::string::npos);
-  EXPECT_NE(message("click\n").find("takes 1 argument(s), got 0"), std::string::npos);
+  EXPECT_NE(message("click\n").find("takes 1 to 3 argument(s), got 0"), std::string::npos);
+  EXPECT_NE(message("click Undo 1.5\n").find("not within 0..1"), std::string::npos);
   EXPECT_NE(message("click \"Map/Undo\n").find("unterminated quote"), std::string::npos);
   EXPECT_NE(message("key Hyper\n").find("unknown key 'Hyper'"), std::string::npos);
   EXPECT_NE(message("tab Nowhere\n").find("unknown tab 'Nowhere'"), std::string::npos);

@@ -16,7 +16,7 @@ if ! [[ $secs =~ ^[0-9]+$ ]] || [ "$secs" -lt 1 ]; then
 fi
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=$root/build-fuzz
-targets=(${FUZZ_TARGETS:-tum_list tum_trajectory pose_matrix intrinsics_matrix redwood_log open3d_json calibration_json image descriptor_name map_file map_json})
+targets=(${FUZZ_TARGETS:-tum_list tum_trajectory pose_matrix intrinsics_matrix redwood_log open3d_json calibration_json image descriptor_name map_file map_json studio_script studio_layout})
 
 for tool in clang clang++ cmake; do
   command -v "$tool" >/dev/null || { echo "fuzz.sh: $tool not found (apt-get install clang cmake)" >&2; exit 4; }

@@ -62,7 +62,8 @@ if(FACET_FUZZ)
   target_compile_options(facet_core_fuzz PRIVATE -fsanitize=fuzzer-no-link ${FACET_FUZZ_FLAGS})
 
   set(FACET_FUZZ_TARGETS tum_list tum_trajectory pose_matrix intrinsics_matrix redwood_log
-                         open3d_json calibration_json image descriptor_name map_file map_json)
+                         open3d_json calibration_json image descriptor_name map_file map_json
+                         studio_script studio_layout)
   set(_fuzz_executables)
   foreach(t IN LISTS FACET_FUZZ_TARGETS)
     add_executable(fuzz_${t} fuzz/fuzz_${t}.cpp)
@@ -84,6 +85,12 @@ if(FACET_FUZZ)
                                        ${PROJECT_SOURCE_DIR}/maps/map_codec.cpp
                                        ${PROJECT_SOURCE_DIR}/core/descriptors/descriptor_spec.cpp)
       target_link_libraries(fuzz_${t} PRIVATE nlohmann_json::nlohmann_json)
+    elseif(t STREQUAL "studio_script")
+      # The studio's script parser needs nothing of ImGui or GL (GLFW's key
+      # codes are a header).
+      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/ui/script_parse.cpp)
+    elseif(t STREQUAL "studio_layout")
+      target_sources(fuzz_${t} PRIVATE ${PROJECT_SOURCE_DIR}/ui/studio_layout_file.cpp)
     endif()
     target_link_libraries(fuzz_${t} PRIVATE facet_core_fuzz)
     target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer ${FACET_FUZZ_FLAGS})

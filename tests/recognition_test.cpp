@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "core/keyframes.h"
 #include "core/params.h"
+#include "core/recognition/explain.h"
 #include "core/recognition/local_model.h"
 #include "core/recognition/map_builder.h"
 #include "core/recognition/model_builder.h"
@@ -636,6 +637,58 @@ TEST(SynthRecognition, FlaggedFeaturesTakeNoPart) {
     if (++checked == 3) break;
   }
   EXPECT_EQ(checked, 3) << "three unchanged queries are recognised";
+}
+
+// The studio's "why" (core/recognition/explain.h) on CPU, so it runs under
+// the sanitizers too: the ground-truth check agrees with the recogniser's
+// ranking, a pose scored by explainPose is the recogniser's own score, and
+// a pose pushed off along a matched plane's normal is blamed on the offset
+// gate, turned 180 degrees on "not in view".
+TEST(SynthRecognition, ExplanationsAgreeWithTheRecogniser) {
+  const SynthBench& b = bench();
+  FrameProcessor proc(b.map_rec->calibration(), b.processing);
+  const RecognizerOptions o;
+  Recognizer rec(b.map, o);
+  const Query q = b.subset("unchanged").front();
+  const Frame f = b.rec(q).load(size_t(q.frame));
+  ASSERT_TRUE(f.info.T_world_camera.has_value());
+  const LocalModel query = proc.process(f);
+  const RecognitionResult r = rec.localize(query);
+  ASSERT_TRUE(r.known) << r.decision;
+
+  const GroundTruthCheck gt = checkGroundTruth(b.map, r, *f.info.T_world_camera);
+  ASSERT_EQ(gt.correct.size(), r.ranked.size());
+  EXPECT_EQ(gt.fchi, 1) << "an unchanged query of the demo building is right first time";
+  EXPECT_TRUE(gt.correct[0]);
+  ASSERT_GE(gt.expected_model, 0);
+  EXPECT_LT(gt.top_error_m, 0.2);
+
+  const Hypothesis& top = r.ranked[0];
+  const PoseExplanation at_top = explainPose(b.map, top.model, query, top.T_model_query, o);
+  const Hypothesis again = rec.evaluatePose(query, top.model, top.T_model_query);
+  EXPECT_NEAR(at_top.scored.score, again.score, 1e-6) << "the same scoring as the recogniser";
+  EXPECT_EQ(at_top.matchedSurfaces(), int(again.surfaces.size()));
+  ASSERT_EQ(at_top.surfaces.size(), b.map.models[size_t(top.model)].surfaces.size());
+  for (const FeatureVerdict& v : at_top.surfaces) EXPECT_FALSE(v.why.empty());
+
+  // Push the pose 0.4 m along the most informative matched model surface's normal.
+  ASSERT_FALSE(top.surfaces.empty());
+  const ModelSurface& s = b.map.models[size_t(top.model)].surfaces[size_t(top.surfaces[0].model)];
+  Eigen::Isometry3d shifted = top.T_model_query;
+  shifted.pretranslate(0.4 * s.n);
+  const PoseExplanation pushed = explainPose(b.map, top.model, query, shifted, o);
+  EXPECT_NE(pushed.surfaces[size_t(top.surfaces[0].model)].fate, FeatureFate::kMatched);
+  int offset_gated = 0;
+  for (const FeatureVerdict& v : pushed.surfaces) offset_gated += v.fate == FeatureFate::kOffset;
+  EXPECT_GT(offset_gated, 0) << "a pose off along a normal fails on the offsets";
+
+  Eigen::Isometry3d turned = top.T_model_query;
+  turned.rotate(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()));
+  const PoseExplanation away = explainPose(b.map, top.model, query, turned, o);
+  int not_in_view = 0;
+  for (const FeatureVerdict& v : away.surfaces) not_in_view += v.fate == FeatureFate::kNotInView;
+  EXPECT_GT(not_in_view, int(away.surfaces.size()) / 2) << "looking the other way, most of the model is out of view";
+  EXPECT_THROW(explainPose(b.map, int(b.map.models.size()), query, top.T_model_query, o), std::out_of_range);
 }
 
 TEST(SynthRecognition, BadInputNeverCrashes) {

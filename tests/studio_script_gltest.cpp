@@ -45,6 +45,9 @@ TEST(StudioScript, ParsesQuotedArgumentsAndSkipsComments) {
   EXPECT_EQ(c[1].args, (std::vector<std::string>{"Right", "ctrl"}));
   EXPECT_EQ(c[2].args[0], "say \"hi\"");
   EXPECT_EQ(c[3].args.size(), 6u);
+  // Lines of only whitespace are blank (found by fuzz_studio_script: "\r\r").
+  EXPECT_TRUE(parseScript("\r\r", "s.txt").empty());
+  EXPECT_EQ(parseScript("\f\v\nwait 1\n", "s.txt").size(), 1u);
 }
 
 TEST(StudioScript, ErrorsNameTheFileAndLine) {

@@ -12,6 +12,7 @@ add_library(facet_ui
   studio_localize.cpp
   studio_jobs.cpp
   script_targets.cpp
+  script_parse.cpp
   studio_script.cpp
   studio_layout_file.cpp
   frame_images.cpp

@@ -35,14 +35,8 @@ std::filesystem::path defaultLayoutPath() {
   return {};
 }
 
-bool loadLayout(const std::filesystem::path& path, StudioLayout* layout, std::string* warning) {
-  std::error_code ec;
-  if (path.empty() || !std::filesystem::exists(path, ec)) return true;
-  std::ifstream in(path);
-  if (!in || std::filesystem::is_directory(path, ec)) {
-    if (warning) *warning = path.string() + ": cannot read the saved layout; using the default one";
-    return false;
-  }
+bool parseLayout(const std::string& text, const std::string& source, StudioLayout* layout, std::string* warning) {
+  std::istringstream in(text);
   StudioLayout read = *layout;
   std::string line, problems;
   int number = 0;
@@ -91,8 +85,21 @@ bool loadLayout(const std::filesystem::path& path, StudioLayout* layout, std::st
     }
   }
   *layout = read;  // the valid lines are kept even when others were not
-  if (!problems.empty() && warning) *warning = path.string() + ": " + problems;
+  if (!problems.empty() && warning) *warning = source + ": " + problems;
   return problems.empty();
+}
+
+bool loadLayout(const std::filesystem::path& path, StudioLayout* layout, std::string* warning) {
+  std::error_code ec;
+  if (path.empty() || !std::filesystem::exists(path, ec)) return true;
+  std::ifstream in(path);
+  if (!in || std::filesystem::is_directory(path, ec)) {
+    if (warning) *warning = path.string() + ": cannot read the saved layout; using the default one";
+    return false;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return parseLayout(text.str(), path.string(), layout, warning);
 }
 
 bool saveLayout(const std::filesystem::path& path, const StudioLayout& layout, std::string* error) {

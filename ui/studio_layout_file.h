@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "ui/studio_model.h"
+#include "ui/studio_tabs.h"
 
 namespace facet::ui {
 
@@ -27,6 +27,8 @@ std::filesystem::path defaultLayoutPath();
 // the file exists but cannot be used; values it does not know are skipped
 // with a warning; a missing file returns true with the defaults.
 bool loadLayout(const std::filesystem::path& path, StudioLayout* layout, std::string* warning);
+// The same from the file's text; `source` names it in the warning.
+bool parseLayout(const std::string& text, const std::string& source, StudioLayout* layout, std::string* warning);
 // Writes atomically (PATH.tmp renamed into place), creating the folder.
 // Returns false with the reason in *error.
 bool saveLayout(const std::filesystem::path& path, const StudioLayout& layout, std::string* error);

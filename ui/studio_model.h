@@ -21,6 +21,7 @@
 #include "ui/studio_jobs.h"
 #include "ui/studio_localize.h"
 #include "ui/studio_map.h"
+#include "ui/studio_tabs.h"
 
 namespace facet::ui {
 
@@ -34,11 +35,8 @@ struct StudioModelOptions {
   double default_fps = 30.0;
 };
 
-// Which panel fills the left column and which the upper right tile (the
-// tab strips of the studio); part of the model so scripts, tests and the
-// saved layout can set it.
-enum class LeftPanel { Recording, Map, Builder, Settings };
-enum class RightPanel { Frame, Localise };
+// What the studio shows: the tabs (ui/studio_tabs.h), the help overlay, the
+// frame overlay and the 3-D view's state.
 struct StudioView {
   LeftPanel left = LeftPanel::Recording;
   RightPanel right = RightPanel::Frame;

@@ -1,33 +1,6 @@
-// Scripted input for Facet Studio: `facet-studio --script FILE` drives the
-// real UI (headless through EGL, or the window under Xvfb) with the mouse
-// and keyboard events a person would make, one command per line:
-//
-//   # a comment                       blank lines are ignored too
-//   open-recording PATH [CALIBRATION] what --calibration does, for scripts
-//   open-map PATH
-//   frame N                           show frame N (0-based)
-//   tab NAME                          Recording|Map|Builder|Settings|Frame|Localise
-//   click TARGET [FX [FY]]            a widget by name: "Window/label" or a
-//                                     label unique on screen (ui/script_targets.h),
-//                                     at fractions FX, FY of its box (default 0.5:
-//                                     the centre; 0.75 hits the second of two fields)
-//   double-click TARGET [FX [FY]]
-//   click-at X Y                      display pixels
-//   drag X0 Y0 X1 Y1 [FRAMES] [right] move with a button held
-//   wheel X Y STEPS                   mouse wheel at a point (+ zooms in)
-//   key NAME [ctrl] [shift]           Left Right Up Down Space Enter Escape Tab
-//                                     PageUp PageDown Home End Delete Backspace F1
-//                                     or a letter A-Z
-//   type "TEXT"                       characters into the focused text field
-//   wait N                            draw N UI frames
-//   wait-jobs [SECONDS]               until the background job ended (default 600 s)
-//   screenshot PATH                   the whole UI of the current frame as a PNG
-//   measure begin | measure end       frame-time statistics of the frames between
-//   quit
-//
-// Quoted arguments ("Map/Save as") may contain spaces; \" is a quote. A
-// script is parsed completely before it runs, so a typo fails at once with
-// its line number. No GL here; the ImGui io is fed by the studio loop.
+// Runs the scripts of ui/script_parse.h (the command list and its syntax
+// are there) against the real studio UI: headless through EGL, or the
+// window under Xvfb. No GL here; the ImGui io is fed by the studio loop.
 #pragma once
 
 #include <imgui.h>
@@ -36,20 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "ui/script_parse.h"
 #include "ui/studio_model.h"
 
 namespace facet::ui {
-
-struct ScriptCommand {
-  int line = 0;                   // 1-based, for messages
-  std::string verb;               // "click", ...
-  std::vector<std::string> args;  // unquoted
-};
-
-// Throws InputError naming the file and line for unknown verbs, wrong
-// argument counts, bad numbers or unterminated quotes.
-std::vector<ScriptCommand> parseScript(const std::string& text, const std::filesystem::path& file);
-std::vector<ScriptCommand> loadScript(const std::filesystem::path& file);
 
 // Frame-time statistics between `measure begin` and `measure end`.
 struct FrameTimeStats {

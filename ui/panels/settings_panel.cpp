@@ -148,10 +148,10 @@ void SettingsPanel::drawGroup(StudioModel& model, const std::string& group) {
       ImGui::TableNextRow();
       ImGui::TableSetColumnIndex(0);
       ImGui::AlignTextToFramePadding();
-      if (is_changed)
-        ImGui::TextColored(accentColor(), "%s", paramLabel(name).c_str());
-      else
-        ImGui::TextUnformatted(paramLabel(name).c_str());
+      // Wrapped, not cut: "covariance inflation" needs two lines in a 330 px column.
+      if (is_changed) ImGui::PushStyleColor(ImGuiCol_Text, accentColor());
+      ImGui::TextWrapped("%s", paramLabel(name).c_str());
+      if (is_changed) ImGui::PopStyleColor();
       tooltip(help.c_str());
       ImGui::TableSetColumnIndex(1);
       ImGui::SetNextItemWidth(-1);

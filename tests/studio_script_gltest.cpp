@@ -295,6 +295,32 @@ TEST(StudioScriptGl, MeasureReportsTheFrameTimesOfItsSection) {
   EXPECT_GE(r.scenes_drawn, 20u) << "orbiting redraws the 3-D view while the mouse moves";
 }
 
+// Goldens of the panels the other studio tests leave out: the Recording tab
+// and the Frame tab on a small synthetic recording (both deterministic; the
+// status bar and the 3-D view's "drawn in" figure are not, so they are
+// cropped away), and the help overlay.
+TEST(StudioScriptGl, RecordingFrameAndHelpMatchTheirGoldens) {
+  TempDir tmp;
+  writeTinyRecording(tmp / "rec", 3);
+  // The folder's name is shown in the panel: the same in every run.
+  const fs::path rec = tmp / "rec";
+  StudioModel model;
+  bool skipped = false;
+  const std::string script = "open-recording " + rec.string() + "\nframe 1\nclick-at 1270 560\nwait 3\n"
+                             "screenshot " + (tmp / "panels.png").string() + "\nkey F1\nwait 3\n";
+  const StudioRunResult r = runScript(model, script, tmp.path(), &skipped);
+  if (skipped) GTEST_SKIP() << "EGL unavailable";
+  ASSERT_EQ(r.script_error, "");
+  const cv::Mat panels = cv::imread((tmp / "panels.png").string());
+  ASSERT_EQ(panels.size(), cv::Size(1280, 800));
+  // The path field shows the temporary folder: leave out the field's row.
+  cv::Mat left = panels(cv::Rect(0, 0, 330, 770)).clone();
+  left(cv::Rect(0, 40, 330, 50)).setTo(cv::Scalar(0, 0, 0));
+  facet::test::expectMatchesGolden(left, "studio_recording_panel.png");
+  facet::test::expectMatchesGolden(panels(cv::Rect(333, 0, 947, 296)).clone(), "studio_frame_panel.png");
+  facet::test::expectMatchesGolden(r.last_frame_bgr(cv::Rect(230, 80, 820, 640)).clone(), "studio_help_overlay.png");
+}
+
 // [SECTION] the real window under Xvfb, clicked through like an operator
 
 // Starts the real facet-studio window on a virtual X display with the

@@ -23,6 +23,7 @@
 #include "ui/map_scene.h"
 #include "ui/studio_app.h"
 #include "ui/studio_model.h"
+#include "ui/studio_script.h"
 
 namespace facet::ui {
 namespace {
@@ -516,6 +517,62 @@ TEST(MapSceneGl, SevenScenesMapInMapMode) {
   cv::cvtColor(bg_diff, gray, cv::COLOR_BGR2GRAY);
   EXPECT_GT(double(cv::countNonZero(gray > 12)) / double(gray.total()), 0.25) << "the map fills too little of the view";
   EXPECT_EQ(model.view().scene.mode, SceneMode::Map);
+}
+
+
+// A real click in the 3-D view, through the scripted mouse: on a drawn
+// surface it picks that surface and selects its local model in the map
+// editor; on the empty background it clears the pick and keeps the selection.
+TEST(MapSceneGl, ScriptedClickInTheViewPicksAndSelects) {
+  facet::test::TempDir tmp;
+  maps::MapDatabase::create(tmp / "hand.facetmap", handMap());
+  StudioModel model;
+  ASSERT_TRUE(model.map().openMap(tmp / "hand.facetmap")) << model.map().lastMessage();
+  model.view().scene.mode = SceneMode::Map;
+  model.view().scene.options.color_by = ColorBy::Segment;
+  auto run = [&](const std::string& text) {
+    StudioOptions o;
+    o.backend = "egl";
+    o.capture_last_frame = true;
+    o.script = parseScript(text, tmp / "s.script");
+    o.script_file = tmp / "s.script";
+    return runStudio(model, o);
+  };
+  StudioRunResult first;
+  try {
+    first = run("wait 4\n");
+  } catch (const render::RenderUnavailable& e) {
+    GTEST_SKIP() << "EGL unavailable: " << e.what();
+  }
+  // A drawn pixel near the view's centre and a background pixel, away from
+  // the toolbar (top) and the overlays (bottom).
+  const cv::Rect v = first.viewport_rect_px;
+  const cv::Vec3b bg = first.last_frame_bgr.at<cv::Vec3b>(v.y + 45, v.x + v.width - 5);
+  auto differs = [&](int x, int y) {
+    const cv::Vec3b c = first.last_frame_bgr.at<cv::Vec3b>(y, x);
+    return std::abs(c[0] - bg[0]) + std::abs(c[1] - bg[1]) + std::abs(c[2] - bg[2]) > 60;
+  };
+  cv::Point hit(-1, -1), miss(-1, -1);
+  const cv::Point centre(v.x + v.width / 2, v.y + v.height / 2);
+  for (int r = 0; r < v.height / 2 - 70 && hit.x < 0; r += 3)
+    for (int dx = -r; dx <= r && hit.x < 0; dx += 3)
+      for (int dy : {-r, r})
+        if (hit.x < 0 && differs(centre.x + dx, centre.y + dy)) hit = {centre.x + dx, centre.y + dy};
+  for (int x = v.x + 10; x < v.x + v.width - 10 && miss.x < 0; x += 7)
+    if (!differs(x, v.y + 60) && !differs(x + 6, v.y + 66)) miss = {x + 3, v.y + 63};
+  ASSERT_GE(hit.x, 0) << "nothing drawn near the centre of " << v;
+  ASSERT_GE(miss.x, 0);
+
+  const StudioRunResult picked = run("click-at " + std::to_string(hit.x) + " " + std::to_string(hit.y) + "\nwait 3\n");
+  ASSERT_EQ(picked.script_error, "");
+  const FeatureRef ref = model.view().scene.options.picked;
+  ASSERT_TRUE(ref.valid()) << "the click at " << hit << " picked nothing";
+  EXPECT_EQ(model.map().selectedId(), ref.model_id) << "picking selects the feature's local model";
+
+  const StudioRunResult cleared = run("click-at " + std::to_string(miss.x) + " " + std::to_string(miss.y) + "\nwait 3\n");
+  ASSERT_EQ(cleared.script_error, "");
+  EXPECT_FALSE(model.view().scene.options.picked.valid()) << "a click on the background clears the pick";
+  EXPECT_EQ(model.map().selectedId(), ref.model_id) << "and keeps the selected local model";
 }
 
 }  // namespace

@@ -32,10 +32,12 @@ void drawStatusBar(StudioModel& model, const StatusInfo& info) {
       const float f = p->fraction();
       const std::string stage = p->stage();
       char overlay[160];
-      if (f >= 0)
-        std::snprintf(overlay, sizeof overlay, "%zu / %zu  %s", p->done(), p->total(), stage.c_str());
+      if (!stage.empty())  // the job's own words ("frame 206 of 1000") say it best
+        std::snprintf(overlay, sizeof overlay, "%s", stage.c_str());
+      else if (f >= 0)
+        std::snprintf(overlay, sizeof overlay, "%zu / %zu", p->done(), p->total());
       else
-        std::snprintf(overlay, sizeof overlay, "%s", stage.empty() ? "working..." : stage.c_str());
+        std::snprintf(overlay, sizeof overlay, "working...");
       ImGui::ProgressBar(f >= 0 ? f : 0.f, ImVec2(260, ImGui::GetTextLineHeight() + 2), overlay);
       ImGui::SameLine();
       if (smallButton("Cancel")) jobs.cancel();

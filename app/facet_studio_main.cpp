@@ -50,14 +50,19 @@ int main(int argc, char** argv) {
   for (const auto& b : facet::render::glBackends()) backends += (backends.empty() ? "" : ", ") + b;
 
   CLI::App app{
-      "Facet Studio: browse an RGB-D recording - its frames, depth and the frame's coloured "
-      "point cloud in 3-D.\nKeys: Left/Right step a frame, Space play/pause, Esc or Ctrl+Q quit; "
-      "Ctrl+Z / Ctrl+Y undo / redo a map edit; in the 3-D view drag to orbit, right-drag to pan, wheel to zoom.\nExit codes: 0 ok, "
+      "Facet Studio: build and annotate maps of local models from RGB-D recordings (Builder, Map, "
+      "Settings tabs), inspect a frame's planes and lines (Frame), debug recognition - ranked "
+      "hypotheses, likelihood terms, matched segments, descriptor similarity, ground truth (Localise) - "
+      "and see the map or a hypothesis in 3-D.\nKeys: F1 help, Left/Right step a frame, Space play/pause, "
+      "[ ] previous/next hypothesis, Ctrl+Z / Ctrl+Y undo / redo a map edit, Esc or Ctrl+Q quit; in the "
+      "3-D view drag to orbit, right-drag to pan, wheel to zoom, click to pick a feature.\n"
+      "Headless: --headless --script FILE [--screenshot OUT.png] (scripts: ui/script_parse.h, "
+      "assets/scripts/).\nExit codes: 0 ok, "
       "1 internal error, 2 bad command line, 3 bad input data, 4 rendering unavailable."};
   app.set_version_flag("--version", "facet-studio 0.1.0");
   app.add_option("recording", recording_path, "Recording folder (or a single depth image file) to open");
   app.add_option("--backend", studio.backend,
-                 "Render backend: window (GLFW) or egl (headless, needs --frames)")
+                 "Render backend: window (GLFW) or egl (headless, needs --frames or --script)")
       ->check(CLI::IsMember(facet::render::glBackends()))
       ->default_val("window");
   app.add_option("--format", rec_options.format, "Recording format: " + formats)->default_val("auto");

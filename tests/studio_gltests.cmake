@@ -23,7 +23,7 @@ target_compile_options(studio_gltest PRIVATE ${FACET_WARNINGS})
 add_dependencies(studio_gltest facet-studio)  # StudioBinary.* runs it
 
 foreach(group IN ITEMS "studio_model|StudioModel*:FrameImages.*:StudioMap.*:StudioMapTest.*:StudioScript.*:StudioJobs.*:StudioLayout.*:StudioBuilder.*:StudioBuilderKitchen.*:StudioLocalize.*:MapScene.*|cpu"
-                       "studio_egl|StudioGl.*:StudioMapGl.*:StudioBinary.ExitCodes*:StudioMapBinary.*:StudioScriptGl.*:StudioBuilderGl.*:StudioLocalizeGl.*:MapSceneGl.*|gl"
+                       "studio_egl|StudioGl.*:StudioMapGl.*:StudioBinary.ExitCodes*:StudioMapBinary.*:StudioScriptGl.*:StudioLayoutBinary.*:StudioBuilderGl.*:StudioLocalizeGl.*:MapSceneGl.*|gl"
                        "studio_window|StudioBinary.WindowUnderXvfb*|gl;window")
   string(REPLACE "|" ";" parts "${group}")
   list(GET parts 0 name)

@@ -321,6 +321,37 @@ TEST(StudioScriptGl, RecordingFrameAndHelpMatchTheirGoldens) {
   facet::test::expectMatchesGolden(r.last_frame_bgr(cv::Rect(230, 80, 820, 640)).clone(), "studio_help_overlay.png");
 }
 
+
+// The saved layout through the real binary: one run switches tabs and the
+// layout file records them; the next run starts with them (it saves what it
+// showed, so a file still saying "settings" means it was read) and at the
+// saved size.
+TEST(StudioLayoutBinary, TabsAndSizeSurviveARestart) {
+  TempDir tmp;
+  const fs::path layout = tmp / "cfg" / "layout.ini";
+  facet::test::writeText(layout, "window_size_px = 1024x700\n");
+  facet::test::writeText(tmp / "a.script", "tab Settings\ntab Localise\nwait 2\n");
+  facet::test::writeText(tmp / "b.script", "wait 2\n");
+  const std::string exe = quoted(FACET_STUDIO_EXE) + " --headless --layout " + quoted(layout);
+  const int a = runShell(exe + " --script " + quoted(tmp / "a.script") + " 2>" + quoted(tmp / "a.txt"));
+  if (a == 4) GTEST_SKIP() << "EGL unavailable: " << readAll(tmp / "a.txt");
+  ASSERT_EQ(a, 0) << readAll(tmp / "a.txt");
+  EXPECT_NE(readAll(layout).find("left_panel = settings"), std::string::npos) << readAll(layout);
+  EXPECT_NE(readAll(layout).find("right_panel = localise"), std::string::npos) << readAll(layout);
+  ASSERT_EQ(runShell(exe + " --script " + quoted(tmp / "b.script") + " --screenshot " + quoted(tmp / "b.png") + " 2>" +
+                     quoted(tmp / "b.txt")),
+            0)
+      << readAll(tmp / "b.txt");
+  EXPECT_NE(readAll(layout).find("left_panel = settings"), std::string::npos) << "the second run started with it";
+  EXPECT_EQ(cv::imread((tmp / "b.png").string()).size(), cv::Size(1024, 700)) << "at the saved size";
+  // --no-layout neither reads nor writes it.
+  const std::string before = readAll(layout);
+  ASSERT_EQ(runShell(quoted(FACET_STUDIO_EXE) + " --headless --no-layout --layout " + quoted(layout) + " --script " +
+                     quoted(tmp / "a.script") + " 2>/dev/null"),
+            0);
+  EXPECT_EQ(readAll(layout), before);
+}
+
 // [SECTION] the real window under Xvfb, clicked through like an operator
 
 // Starts the real facet-studio window on a virtual X display with the

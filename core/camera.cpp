@@ -8,6 +8,12 @@
 
 namespace facet {
 
+bool compatibleDepthCameras(const PinholeIntrinsics& a, const PinholeIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && std::abs(a.fx - b.fx) <= 0.01 * a.fx &&
+         std::abs(a.fy - b.fy) <= 0.01 * a.fy && std::abs(a.cx - b.cx) <= 0.01 * a.width &&
+         std::abs(a.cy - b.cy) <= 0.01 * a.height;
+}
+
 void PinholeIntrinsics::check(const std::string& source) const {
   auto bad = [&](const std::string& what) { throw InputError(source, "invalid intrinsics: " + what); };
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)

@@ -30,6 +30,12 @@ struct PinholeIntrinsics {
   PinholeIntrinsics scaled(int new_width, int new_height) const;
 };
 
+// The depth cameras agree closely enough that a map built with `a` can
+// recognise images of `b` (same size; focal lengths within 1 %, principal
+// point within 1 % of the image size). The segments and their noise model
+// depend on the camera, so maps refuse images of other cameras.
+bool compatibleDepthCameras(const PinholeIntrinsics& a, const PinholeIntrinsics& b);
+
 struct RgbdCalibration {
   PinholeIntrinsics depth;
   PinholeIntrinsics color;

@@ -426,10 +426,7 @@ TEST(MapSceneGl, SmallMapWithAPickedSurfaceMatchesTheGolden) {
   model.view().scene.options.color_by = ColorBy::Segment;
   model.view().scene.options.picked = {FeatureRef::Kind::Surface, 4, 0, false};
   ASSERT_TRUE(model.map().selectModel(4));
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   ASSERT_EQ(r.last_frame_bgr.size(), cv::Size(1280, 800));
   facet::test::saveForInspection(r.last_frame_bgr, "studio-map-scene-small.png");
@@ -463,10 +460,7 @@ TEST(MapSceneGl, HypothesisModeShowsModelQueryAndTheirLinks) {
   sv.mode = SceneMode::Hypothesis;
   sv.hypothesis = {&lm, &query, &h, PinholeIntrinsics{640, 480, 525, 525, 319.5, 239.5}, 1};
   sv.options.picked = {FeatureRef::Kind::Surface, -1, 0, true};
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   facet::test::saveForInspection(r.last_frame_bgr, "studio-map-scene-hypothesis.png");
   EXPECT_TRUE(sv.options.picked.query) << "the pick survives while the hypothesis stays";
@@ -503,10 +497,7 @@ TEST(MapSceneGl, SevenScenesMapInMapMode) {
   model.view().scene.mode = SceneMode::Map;
   model.view().scene.cloud = true;
   ASSERT_TRUE(model.map().selectModel(model.map().map()->models[3].id));
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   facet::test::saveForInspection(r.last_frame_bgr, "studio-map-scene-7scenes.png");
   // Most of the view shows the map, not the background.
@@ -531,12 +522,7 @@ TEST(MapSceneGl, ScriptedClickInTheViewPicksAndSelects) {
   model.view().scene.mode = SceneMode::Map;
   model.view().scene.options.color_by = ColorBy::Segment;
   auto run = [&](const std::string& text) {
-    StudioOptions o;
-    o.backend = "egl";
-    o.capture_last_frame = true;
-    o.script = parseScript(text, tmp / "s.script");
-    o.script_file = tmp / "s.script";
-    return runStudio(model, o);
+    return runStudio(model, facet::test::headlessScriptOptions(text, tmp / "s.script"));
   };
   StudioRunResult first;
   try {

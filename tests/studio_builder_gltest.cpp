@@ -29,9 +29,6 @@ namespace {
 namespace fs = std::filesystem;
 using facet::test::TempDir;
 using facet::test::expectMatchesGolden;
-using facet::test::quoted;
-using facet::test::readAll;
-using facet::test::runShell;
 using facet::test::saveForInspection;
 using recognition::LocalModel;
 using recognition::Map;
@@ -384,10 +381,7 @@ TEST(StudioBuilderGl, SettingsPanelMatchesTheGolden) {
   ASSERT_TRUE(model.setParam("planes.min_pixels", 1500));
   ASSERT_TRUE(model.setParam("lines.colour_edges", 1 - model.params().get("lines.colour_edges")));
   model.view().left = LeftPanel::Settings;
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   ASSERT_EQ(r.last_frame_bgr.size(), cv::Size(1280, 800));
   saveForInspection(r.last_frame_bgr, "studio-settings.png");
@@ -404,10 +398,7 @@ TEST(StudioBuilderGl, BuilderPanelWithAHandMadeMapMatchesTheGolden) {
   ASSERT_TRUE(model.map().setFeatureIgnored(5, maps::FeatureKind::kSurface, {1}, true));
   ASSERT_TRUE(model.map().setFeatureLabel(5, maps::FeatureKind::kLine, 0, "worktop edge"));
   model.view().left = LeftPanel::Builder;
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   fs::remove_all(dir);
   ASSERT_EQ(r.last_frame_bgr.size(), cv::Size(1280, 800));
@@ -441,10 +432,7 @@ TEST(StudioBuilderGl, SevenScenesBuildInProgressBesideTheFeatureOverlay) {
   form.first = 0, form.last = 199;
   form.out_path = tmp / "built.facetmap";
   ASSERT_TRUE(builder.buildMap(model, form)) << builder.lastMessage();
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 30;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(30);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   const bool still_running = model.jobs().busy();
   model.jobs().cancel();

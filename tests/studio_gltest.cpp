@@ -27,7 +27,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using facet::test::TempDir;
-using facet::test::expectMatchesGolden;
 using facet::test::quoted;
 using facet::test::readAll;
 using facet::test::runShell;

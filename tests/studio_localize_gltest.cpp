@@ -29,9 +29,7 @@ namespace fs = std::filesystem;
 using facet::test::TempDir;
 using facet::test::expectMatchesGolden;
 using facet::test::quoted;
-using facet::test::readAll;
 using facet::test::runShell;
-using facet::test::saveForInspection;
 
 constexpr int kMapFrames[] = {0, 60, 120, 180, 240};
 constexpr int kQueryFrame = 120;  // a map frame: its own local model must win
@@ -439,10 +437,7 @@ TEST(StudioLocalizeGl, PanelShowsTheResult) {
   model.jobs().wait();
   ASSERT_TRUE(loc.hasResult());
   loc.next();  // a selection other than the first: the highlighted row moves
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   // The 3-D view follows the selected hypothesis (studio_app.cpp followHypothesis).
   EXPECT_EQ(model.view().scene.mode, SceneMode::Hypothesis);
@@ -451,10 +446,7 @@ TEST(StudioLocalizeGl, PanelShowsTheResult) {
   EXPECT_EQ(model.view().scene.hypothesis.query, loc.query());
   const cv::Mat& shot = r.last_frame_bgr;
   ASSERT_EQ(shot.size(), cv::Size(1280, 800));
-#ifdef FACET_GLTEST_OUT
-  fs::create_directories(FACET_GLTEST_OUT);
-  cv::imwrite((fs::path(FACET_GLTEST_OUT) / "studio-localise.png").string(), shot);
-#endif
+facet::test::saveForInspection(shot, "studio-localise.png");
   EXPECT_FALSE(loc.needsRerun(model)) << "drawing must not start a rerun by itself";
   // The Localise tile (right of the left column, above the 3-D view) has text and bars on it.
   const cv::Rect tile(420, 60, 840, 300);
@@ -481,17 +473,11 @@ TEST(StudioLocalizeGl, EveryDetailTabDraws) {
   const char* names[] = {"terms", "images", "similarity", "truth"};
   for (int k = 0; k < 4; ++k) {
     loc.showTab(LocaliseTab(k));
-    StudioOptions o;
-    o.backend = "egl";
-    o.frames = 4;
-    o.capture_last_frame = true;
+    StudioOptions o = facet::test::headlessOptions(4);
     RUN_HEADLESS_OR_SKIP(r, model, o);
     EXPECT_EQ(int(loc.tab()), k) << "the panel keeps the tab a script chose";
     const cv::Mat& shot = r.last_frame_bgr;
-#ifdef FACET_GLTEST_OUT
-    fs::create_directories(FACET_GLTEST_OUT);
-    cv::imwrite((fs::path(FACET_GLTEST_OUT) / (std::string("studio-localise-") + names[k] + ".png")).string(), shot);
-#endif
+facet::test::saveForInspection(shot, (std::string("studio-localise-") + names[k] + ".png"));
     // The detail area (right part of the tile) is not blank.
     const cv::Rect detail(760, 90, 500, 300);
     cv::Scalar mean, stddev;
@@ -516,10 +502,7 @@ TEST(StudioLocalizeGl, EveryDetailTabDraws) {
 TEST(StudioLocalizeGl, EmptyPanelOffersTheQuerySources) {
   StudioModel model;
   model.view().right = RightPanel::Localise;
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 3;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(3);
   RUN_HEADLESS_OR_SKIP(r, model, o);
 #ifdef FACET_GLTEST_OUT
   fs::create_directories(FACET_GLTEST_OUT);
@@ -544,10 +527,7 @@ TEST(StudioLocalizeGl, GroundTruthTabOfANearbyFrame) {
   ASSERT_TRUE(loc.localizeCurrentFrame(model));
   model.jobs().wait();
   loc.showTab(LocaliseTab::GroundTruth);
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
 #ifdef FACET_GLTEST_OUT
   fs::create_directories(FACET_GLTEST_OUT);

@@ -30,9 +30,7 @@ namespace fs = std::filesystem;
 using facet::test::TempDir;
 using facet::test::expectMatchesGolden;
 using facet::test::quoted;
-using facet::test::readAll;
 using facet::test::runShell;
-using facet::test::saveForInspection;
 using recognition::LocalModel;
 using recognition::Map;
 
@@ -283,18 +281,12 @@ TEST(StudioMapGl, MapPanelWithASelectedModelMatchesTheGolden) {
   ASSERT_TRUE(model.map().openMap(path)) << model.map().lastMessage();
   model.view().left = LeftPanel::Map;
   ASSERT_TRUE(model.map().selectModel(5));
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;  // tables and auto-fit content settle over the first frames
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   fs::remove_all(dir);
   const cv::Mat& shot = r.last_frame_bgr;
   ASSERT_EQ(shot.size(), cv::Size(1280, 800));
-#ifdef FACET_GLTEST_OUT
-  fs::create_directories(FACET_GLTEST_OUT);
-  cv::imwrite((fs::path(FACET_GLTEST_OUT) / "studio-map.png").string(), shot);
-#endif
+facet::test::saveForInspection(shot, "studio-map.png");
   // The map panel fills most of the left column once a map is open.
   const cv::Rect panel = r.map_panel_rect_px;
   EXPECT_EQ(panel.x, 0);
@@ -329,17 +321,11 @@ TEST(StudioMapGl, SevenScenesMapBesideItsRecording) {
   ASSERT_EQ(model.map().map()->models.size(), 3u);
   ASSERT_TRUE(model.map().selectModel(model.map().map()->models[1].id));
   ASSERT_TRUE(model.map().addTag(model.map().selectedId(), "table"));
-  StudioOptions o;
-  o.backend = "egl";
-  o.frames = 4;
-  o.capture_last_frame = true;
+  StudioOptions o = facet::test::headlessOptions(4);
   RUN_HEADLESS_OR_SKIP(r, model, o);
   const cv::Mat& shot = r.last_frame_bgr;
   ASSERT_EQ(shot.size(), cv::Size(1280, 800));
-#ifdef FACET_GLTEST_OUT
-  fs::create_directories(FACET_GLTEST_OUT);
-  cv::imwrite((fs::path(FACET_GLTEST_OUT) / "studio-map-7scenes.png").string(), shot);
-#endif
+facet::test::saveForInspection(shot, "studio-map-7scenes.png");
   // The panel is drawn (text on the panel background), and the 3-D view
   // keeps the size the recording tests ask for.
   cv::Scalar mean, stddev;

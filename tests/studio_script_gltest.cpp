@@ -26,11 +26,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using facet::test::TempDir;
-using facet::test::expectMatchesGolden;
 using facet::test::quoted;
 using facet::test::readAll;
 using facet::test::runShell;
-using facet::test::saveForInspection;
 
 // [SECTION] parsing
 
@@ -221,11 +219,7 @@ void writeTinyRecording(const fs::path& dir, int frames) {
 }
 
 StudioRunResult runScript(StudioModel& model, const std::string& text, const fs::path& dir, bool* skipped) {
-  StudioOptions o;
-  o.backend = "egl";
-  o.script = parseScript(text, dir / "test.script");
-  o.script_file = dir / "test.script";
-  o.capture_last_frame = true;
+  const StudioOptions o = facet::test::headlessScriptOptions(text, dir / "test.script");
   *skipped = false;
   try {
     return runStudio(model, o);

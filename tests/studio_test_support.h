@@ -15,6 +15,7 @@
 #include <string>
 
 #include "render/gl_context.h"
+#include "ui/script_parse.h"
 #include "ui/studio_app.h"
 
 namespace facet::test {
@@ -29,6 +30,28 @@ namespace sfs = std::filesystem;
   } catch (const ::facet::render::RenderUnavailable& e) {   \
     GTEST_SKIP() << "EGL unavailable: " << e.what();        \
   }
+
+// A headless run of `frames` UI frames that keeps the last frame's image
+// (r.last_frame_bgr). ImGui sizes tables and auto-fit content over the
+// first frames, so 3-4 are needed for a settled picture.
+inline ui::StudioOptions headlessOptions(int frames) {
+  ui::StudioOptions o;
+  o.backend = "egl";
+  o.frames = frames;
+  o.capture_last_frame = true;
+  return o;
+}
+
+// A headless run driven by the script `text` (ui/script_parse.h); it ends
+// with the script. `file` names the script in messages.
+inline ui::StudioOptions headlessScriptOptions(const std::string& text, const sfs::path& file) {
+  ui::StudioOptions o;
+  o.backend = "egl";
+  o.capture_last_frame = true;
+  o.script = ui::parseScript(text, file);
+  o.script_file = file;
+  return o;
+}
 
 // The studio's golden images: llvmpipe is deterministic, so only a real
 // change of a panel moves these. Tolerance: mean |difference| <= 0.5 grey

@@ -77,7 +77,7 @@ std::string StudioBuilder::cannotAddReason(const StudioModel& model) {
   if (model.map().readOnly())
     return "the open map is read-only (Save as in the Map panel writes an editable copy)";
   const PinholeIntrinsics& rec_K = model.recording()->calibration().depth;
-  if (rec_K != map->camera)
+  if (!compatibleDepthCameras(map->camera, rec_K))
     return "the recording's camera (" + cameraText(rec_K) + ") is not the map's (" + cameraText(map->camera) +
            "): its local models would not match";
   return "";
@@ -95,7 +95,7 @@ std::vector<std::string> StudioBuilder::paramsUnlikeMap(const StudioModel& model
       // A parameter of another version: compared at its default.
     }
   }
-  for (const auto& entry : mapBuildParams(model.params()))
+  for (const auto& entry : recognition::mapBuildParams(model.params()))
     if (built.get(entry.first) != entry.second) names.push_back(entry.first);
   return names;
 }
@@ -150,19 +150,6 @@ std::vector<int> StudioBuilder::framesAround(size_t current, int k, int step, si
   k = std::max(0, k);
   for (long f = c - long(k) * step; f <= c + long(k) * step; f += step)
     if (f >= 0 && f < long(frame_count) && f != c) out.push_back(int(f));
-  return out;
-}
-
-std::vector<std::pair<std::string, double>> StudioBuilder::mapBuildParams(const ParamSet& params) {
-  // Defaults included: the map stays reproducible when a later Facet
-  // changes a default (the logic of `facet map build`).
-  std::vector<std::pair<std::string, double>> out;
-  for (const ParamSpec& spec : paramSpecs()) {
-    const std::string g = spec.group();
-    if (g == "planes" || g == "lines" || g == "descriptors" || spec.name == "recognition.model_surfaces" ||
-        spec.name == "recognition.model_lines")
-      out.push_back({spec.name, params.get(spec.name)});
-  }
   return out;
 }
 
@@ -241,7 +228,7 @@ bool StudioBuilder::createEmptyMap(StudioModel& model, const fs::path& path, boo
   map.descriptor = "HSV16S";
   map.source = model.recording()->root().string();
   map.poses_known = model.recording()->hasGroundTruth();
-  map.params = mapBuildParams(model.params());
+  map.params = recognition::mapBuildParams(model.params());
   if (!model.map().createMap(path, map, replace)) return fail(model.map().lastMessage());
   return succeed(model.map().lastMessage());
 }
@@ -285,7 +272,7 @@ bool StudioBuilder::buildMap(StudioModel& model, const MapBuildForm& form) {
   } catch (const std::exception& e) {
     return fail(std::string("descriptor: ") + e.what());
   }
-  const auto params = mapBuildParams(model.params());
+  const auto params = recognition::mapBuildParams(model.params());
   const fs::path out = form.out_path;
   const bool replace = form.replace;
   StudioModel* m = &model;

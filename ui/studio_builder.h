@@ -84,9 +84,6 @@ class StudioBuilder {
   // The current frame first (the reference), then current-k .. current+k
   // in `step` strides, clamped to the recording.
   static std::vector<int> framesAround(size_t current, int k, int step, size_t frame_count);
-  // The build parameters a map stores (the groups that shape its local
-  // models, defaults included, as `facet map build`).
-  static std::vector<std::pair<std::string, double>> mapBuildParams(const ParamSet& params);
 
  private:
   bool fail(const std::string& message);

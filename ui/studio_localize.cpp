@@ -103,7 +103,7 @@ bool StudioLocalize::localizeCurrentFrame(StudioModel& model) {
   if (!model.hasRecording() || !f) return fail("no current frame: open a recording first");
   const RgbdCalibration& calib = model.recording()->calibration();
   const Map& map = *model.map().map();
-  if (!recognition::sameDepthCamera(map.camera, calib.depth))
+  if (!compatibleDepthCameras(map.camera, calib.depth))
     return fail("the map was built with a " + cameraText(map.camera) + " depth camera, this recording has " +
                 cameraText(calib.depth) + ": segments and their noise depend on the camera");
   auto q = std::make_shared<Query>();
@@ -173,7 +173,7 @@ bool StudioLocalize::start(StudioModel& model, std::shared_ptr<const Query> quer
         if (rec->size() == 0) throw InputError(query->path, "has no frames");
         calib = rec->calibration();
         root = rec->root();
-        if (!recognition::sameDepthCamera(map->camera, calib.depth))
+        if (!compatibleDepthCameras(map->camera, calib.depth))
           throw InputError(query->path, "has a " + cameraText(calib.depth) + " depth camera, the map was built with " +
                                             cameraText(map->camera) + ": segments and their noise depend on the camera");
         frame = rec->load(0);

@@ -151,10 +151,7 @@ Eigen::Vector3d parseDirection(const std::vector<double>& v, const std::string& 
 
 void checkSameCamera(const PinholeIntrinsics& a, const Recording& rec, const std::string& map_path) {
   const PinholeIntrinsics& b = rec.calibration().depth;
-  const bool same = a.width == b.width && a.height == b.height && std::abs(a.fx - b.fx) <= 0.01 * a.fx &&
-                    std::abs(a.fy - b.fy) <= 0.01 * a.fy && std::abs(a.cx - b.cx) <= 0.01 * a.width &&
-                    std::abs(a.cy - b.cy) <= 0.01 * a.height;
-  if (same) return;
+  if (compatibleDepthCameras(a, b)) return;
   char text[400];
   std::snprintf(text, sizeof text,
                 "was built with a %dx%d depth camera (fx %.1f, fy %.1f), but %s has %dx%d (fx %.1f, fy %.1f); "

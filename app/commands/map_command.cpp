@@ -65,14 +65,7 @@ void runMapBuild(const MapBuildArgs& a) {
   const auto processing = recognition::frameProcessorOptionsFromParams(a.params, a.descriptor);
   ProgressBar bar("map");
   recognition::Map map = recognition::buildMap(*rec, processing, mo, [&](size_t d, size_t t) { bar.update(d, t); });
-  // The values that shaped the local models, defaults included: the map
-  // stays reproducible when a later Facet changes a default.
-  for (const auto& spec : paramSpecs()) {
-    const std::string g = spec.group();
-    if (g == "planes" || g == "lines" || g == "descriptors" || spec.name == "recognition.model_surfaces" ||
-        spec.name == "recognition.model_lines")
-      map.params.push_back({spec.name, a.params.get(spec.name)});
-  }
+  map.params = recognition::mapBuildParams(a.params);
   maps::saveMapDatabase(map, a.out);
   size_t surfaces = 0, lines = 0, images = 0;
   for (const auto& m : map.models) surfaces += m.surfaces.size(), lines += m.lines.size(), images += m.source_frames.size();

@@ -58,12 +58,6 @@ FeatureFate fateOf(detail::PairGate g) {
 
 }  // namespace
 
-bool sameDepthCamera(const PinholeIntrinsics& a, const PinholeIntrinsics& b) {
-  return a.width == b.width && a.height == b.height && std::abs(a.fx - b.fx) <= 0.01 * a.fx &&
-         std::abs(a.fy - b.fy) <= 0.01 * a.fy && std::abs(a.cx - b.cx) <= 0.01 * a.width &&
-         std::abs(a.cy - b.cy) <= 0.01 * a.height;
-}
-
 double rotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() / kDeg;
 }

@@ -22,12 +22,6 @@
 
 namespace facet::recognition {
 
-// The depth cameras agree closely enough that a map built with `a` can
-// recognise images of `b` (same size; focal lengths within 1 %, principal
-// point within 1 % of the image size). The segments and their noise model
-// depend on the camera, so other queries are refused.
-bool sameDepthCamera(const PinholeIntrinsics& a, const PinholeIntrinsics& b);
-
 // The evaluation's criteria (core/eval/recognition_eval.h): a pose is
 // correct within correct_m / correct_deg of the truth; a local model is the
 // right place when its reference camera lies within positive_m of the

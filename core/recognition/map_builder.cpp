@@ -139,4 +139,15 @@ LocalModel buildLocalModel(const Recording& rec, const FrameProcessorOptions& pr
   return m;
 }
 
+std::vector<std::pair<std::string, double>> mapBuildParams(const ParamSet& params) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const ParamSpec& spec : paramSpecs()) {
+    const std::string g = spec.group();
+    if (g == "planes" || g == "lines" || g == "descriptors" || spec.name == "recognition.model_surfaces" ||
+        spec.name == "recognition.model_lines")
+      out.push_back({spec.name, params.get(spec.name)});
+  }
+  return out;
+}
+
 }  // namespace facet::recognition

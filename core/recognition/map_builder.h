@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 #include "core/keyframes.h"
+#include "core/params.h"
 #include "core/recognition/local_model.h"
 #include "core/recognition/model_builder.h"
 #include "core/recording.h"
@@ -44,6 +45,13 @@ using BuildProgress = std::function<void(size_t done, size_t total)>;
 // poses; Map::poses_known says which).
 Map buildMap(const Recording& rec, const FrameProcessorOptions& processing, const MapBuildOptions& options,
              const BuildProgress& progress = {});
+
+// The parameter values that shape a map's local models (the planes, lines
+// and descriptors groups and the per-model feature limits), defaults
+// included, as a map stores them: the map stays reproducible when a later
+// Facet changes a default. `facet map build` and the studio's builder both
+// store these.
+std::vector<std::pair<std::string, double>> mapBuildParams(const ParamSet& params);
 
 // One local model from the given frames of `rec` (one viewpoint, several
 // viewing angles: fused into the first frame's frame through the poses; all

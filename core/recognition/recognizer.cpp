@@ -202,11 +202,7 @@ Hypothesis Recognizer::evaluatePose(const LocalModel& query, int model, const Ei
   if (model < 0 || size_t(model) >= map_.models.size())
     throw std::out_of_range("evaluatePose: no local model at index " + std::to_string(model));
   Impl& I = *impl_;
-  I.query = detail::prepareModel(query);
-  I.query_depth = query.depth.empty() ? nullptr : &query.depth;
-  I.query_gravity = query.gravity;
-  for (int m : I.similarity_touched) I.similarity[size_t(m)].clear();
-  I.similarity_touched.clear();
+  I.setQuery(query);
   Hypothesis h;
   h.model = model;
   h.T_model_query = T_model_query;
@@ -219,11 +215,7 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
   RecognitionResult res;
   const auto t_all = std::chrono::steady_clock::now();
   Impl& I = *impl_;
-  I.query = detail::prepareModel(query);
-  I.query_depth = query.depth.empty() ? nullptr : &query.depth;
-  I.query_gravity = query.gravity;
-  for (int m : I.similarity_touched) I.similarity[size_t(m)].clear();
-  I.similarity_touched.clear();
+  I.setQuery(query);
 
   auto t0 = std::chrono::steady_clock::now();
   std::vector<Hypothesis> hyps;

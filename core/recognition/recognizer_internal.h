@@ -124,6 +124,16 @@ struct Recognizer::Impl {
   std::vector<Candidate> cands;
   std::vector<uint8_t> used_q, used_m;
 
+  // Makes `query` the current one: prepared, its depth thumbnail and gravity
+  // taken, the previous query's similarity cache entries cleared.
+  void setQuery(const LocalModel& query) {
+    this->query = detail::prepareModel(query);
+    query_depth = query.depth.empty() ? nullptr : &query.depth;
+    query_gravity = query.gravity;
+    for (int m : similarity_touched) similarity[size_t(m)].clear();
+    similarity_touched.clear();
+  }
+
   // h of query surface qi and model surface mj (1 when either has no
   // histogram), computed once per query.
   float similarityOf(int model, int qi, int mj);

@@ -2,10 +2,15 @@
 
 #include <imgui_internal.h>
 
+#include <unordered_set>
+
 namespace facet::ui {
 
 namespace {
 std::vector<ScriptTarget> g_current, g_previous;
+// The names in g_current: every widget of every frame is noted, so the
+// duplicate check must not scan the list.
+std::unordered_set<std::string> g_current_names;
 
 // "Save as##map" -> "Save as"; a hidden label ("##out") is named by its id ("out").
 std::string visibleLabel(const char* label) {
@@ -30,10 +35,9 @@ void noteScriptTarget(const char* label) {
   std::string name = root->Name;
   if (name.rfind("##", 0) == 0) name.erase(0, 2);  // "##left tabs" -> "left tabs"
   const std::string window_name = visibleLabel(name.c_str());
-  auto add = [&](const std::string& target) {
-    for (const ScriptTarget& t : g_current)
-      if (t.name == target) return;
-    g_current.push_back({target, ImGui::GetItemRectMin(), ImGui::GetItemRectMax()});
+  auto add = [&](std::string target) {
+    if (!g_current_names.insert(target).second) return;  // the first widget of a name keeps it
+    g_current.push_back({std::move(target), ImGui::GetItemRectMin(), ImGui::GetItemRectMax()});
   };
   add(window_name + "/" + visibleLabel(label));
   // "Save as##map" is also "Map/Save as##map": two widgets that show the same
@@ -45,6 +49,7 @@ void noteScriptTarget(const char* label) {
 void beginScriptTargetFrame() {
   g_previous.swap(g_current);
   g_current.clear();
+  g_current_names.clear();
 }
 
 const std::vector<ScriptTarget>& scriptTargets() { return g_previous; }

@@ -165,10 +165,32 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
         const Eigen::Vector4i& b = out.segments[size_t(l)].bbox_px;
         ASSERT_TRUE(u >= b(0) && v >= b(1) && u <= b(2) && v <= b(3)) << "segment " << l << " pixel " << u << "," << v;
       }
+    // A segment may also span coplanar surfaces that do not touch in the
+    // image (a wall on both sides of a door frame, behind a table leg):
+    // that is one plane, not under-segmentation. Pixels per (plane, segment).
+    std::map<int, int> plane_of;  // gt group -> its plane (smallest coplanar group id)
+    for (auto& [g, row] : overlap) {
+      plane_of[g] = g;
+      for (auto& [g2, row2] : overlap) {
+        if (g2 >= g) break;
+        const VisiblePlane &pa = gt_plane[g], &pb = gt_plane[g2];
+        if (pa.normal_camera.dot(pb.normal_camera) >= std::cos(0.2 * M_PI / 180) &&
+            std::abs(pa.offset_m - pb.offset_m) <= 2e-3) {
+          plane_of[g] = plane_of[g2];
+          break;
+        }
+      }
+    }
+    std::map<int, std::vector<int>> plane_overlap;
+    for (auto& [g, row] : overlap) {
+      auto& prow = plane_overlap[plane_of[g]];
+      if (prow.empty()) prow.assign(size_t(S), 0);
+      for (int l = 0; l < S; ++l) prow[size_t(l)] += row[size_t(l)];
+    }
     // Under-segmentation: a segment with >= 20 % of itself on each of two GT planes.
     for (int l = 0; l < S; ++l) {
       int big = 0;
-      for (auto& [g, row] : overlap) big += row[size_t(l)] >= 0.2 * seg_pixels[size_t(l)];
+      for (auto& [g, row] : plane_overlap) big += row[size_t(l)] >= 0.2 * seg_pixels[size_t(l)];
       under += big >= 2;
     }
     for (const VisiblePlane& gp : f.planes) {
@@ -185,8 +207,10 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       }
       over += parts >= 2;
       if (best < 0) continue;
-      const int ov = row[size_t(best)];
-      if (ov < 0.5 * gt_valid[gp.surface] || ov < 0.5 * seg_pixels[size_t(best)]) {
+      // Detected: the best segment holds half of the surface, and half of
+      // the segment lies on the surface's plane.
+      const int ov = row[size_t(best)], on_plane = plane_overlap[plane_of[gp.surface]][size_t(best)];
+      if (ov < 0.5 * gt_valid[gp.surface] || on_plane < 0.5 * seg_pixels[size_t(best)]) {
         if (std::getenv("FACET_PLANES_DEBUG"))
           std::printf("  missed: place %d surface %d (%s, %s), %d valid px at %.2f m, best segment %d px with %d on it\n", place,
                       gp.surface, w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str(),

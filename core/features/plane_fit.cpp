@@ -140,6 +140,36 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
         ++seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))];
       }
     }
+    // Segments that took pixels of this cell and of its right or lower
+    // neighbour touch there, even when their regions' cells lie three or
+    // more cells apart (a wall seen at a grazing angle whose middle rows of
+    // cells were too noisy to grow: no cell has both as candidates).
+    const int cx = int(c) % coarse_.nx, cy = int(c) / coarse_.nx;
+    for (const size_t k : {cx + 1 < coarse_.nx ? c + 1 : c, cy + 1 < coarse_.ny ? c + size_t(coarse_.nx) : c}) {
+      if (k == c) continue;
+      const int* cand_k = &cell_candidates_[10 * k];
+      for (int i = 1; i <= cand[0]; ++i) {
+        if (!(cell_used_[c] >> (i - 1) & 1)) continue;
+        const int a = seg_remap_[size_t(cand[i])];
+        if (a < 0) continue;
+        for (int j = 1; j <= cand_k[0]; ++j) {
+          if (!(cell_used_[k] >> (j - 1) & 1)) continue;
+          const int b = seg_remap_[size_t(cand_k[j])];
+          if (b < 0 || b == a) continue;
+          // Counted already where both are candidates of one of the cells.
+          if (std::find(cand + 1, cand + 1 + cand[0], cand_k[j]) != cand + 1 + cand[0] ||
+              std::find(cand_k + 1, cand_k + 1 + cand_k[0], cand[i]) != cand_k + 1 + cand_k[0])
+            continue;
+          const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
+          if (seeThrough(c, pa.n_camera, pa.rho_m, pb.n_camera, pb.rho_m) ||
+              seeThrough(k, pa.n_camera, pa.rho_m, pb.n_camera, pb.rho_m))
+            continue;
+          // Pixels of both in touching cells: stronger evidence of
+          // contact than being candidates of one cell, so it counts as two.
+          seg_adjacent_[size_t(std::min(a, b)) * S + size_t(std::max(a, b))] += 2;
+        }
+      }
+    }
     // Fine-pass segments around this cell (plane_fine.cpp), against the
     // cell's candidates and each other.
     const int* fine = &coarse_fine_segments_[4 * c];
@@ -192,8 +222,8 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
   bool any = false;
   for (int a = 0; a < S; ++a)
     for (int b = a + 1; b < S; ++b) {
-      if (seg_adjacent_[size_t(a) * S + b] < opt_.merge_min_shared_cells) continue;
       const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
+      if (seg_adjacent_[size_t(a) * S + b] < opt_.merge_min_shared_cells) continue;
       // Large planes are fitted from thousands of pixels, so mostly the
       // systematic part of the offset test remains (cf. offsetTolerance()).
       // Small ones (pieces of a table apron from the fine pass) are poorly

@@ -44,6 +44,9 @@ struct Clouds {
   PinholeIntrinsics K;
   std::vector<OrganizedCloud> clouds;
   std::vector<cv::Mat> grays;  // CV_8UC1 colour as recorded (7-Scenes: not registered to depth)
+  // CV_8UC3 colour registered to depth, as `facet features` and map building
+  // give the segmenter (its step split needs colour).
+  std::vector<cv::Mat> colours;
   std::string source;
 };
 
@@ -63,6 +66,7 @@ const Clouds& sevenScenes() {
       bp.run(f.depth_raw, &out.clouds.back());
       out.grays.emplace_back();
       if (!f.color_bgr.empty()) cv::cvtColor(f.color_bgr, out.grays.back(), cv::COLOR_BGR2GRAY);
+      out.colours.push_back(f.color_registered);
     }
     out.source = "7-Scenes redkitchen seq01";
     return out;
@@ -91,6 +95,7 @@ const Clouds& synthetic() {
       bp.run(f.depth_raw, &out.clouds.back());
       out.grays.emplace_back();
       cv::cvtColor(f.color_bgr, out.grays.back(), cv::COLOR_BGR2GRAY);
+      out.colours.push_back(f.color_bgr);
     }
     out.source = "synthetic";
     return out;
@@ -117,7 +122,8 @@ void runFacet(benchmark::State& state, const Clouds& c, bool remember,
   size_t i = 0, segments = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    seg.run(c.clouds[i++ % c.clouds.size()], &out);
+    const size_t k = i++ % c.clouds.size();
+    seg.run(c.clouds[k], c.colours[k], &out);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     segments += out.segments.size();
     benchmark::DoNotOptimize(out.labels.data);
@@ -180,7 +186,7 @@ const std::vector<features::PlaneSegmentation>& planesOf(const Clouds& c) {
   std::vector<features::PlaneSegmentation>& planes = cache[&c];
   planes.resize(c.clouds.size());
   features::PlaneSegmenter seg(c.K);
-  for (size_t i = 0; i < c.clouds.size(); ++i) seg.run(c.clouds[i], &planes[i]);
+  for (size_t i = 0; i < c.clouds.size(); ++i) seg.run(c.clouds[i], c.colours[i], &planes[i]);
   return planes;
 }
 
@@ -298,9 +304,10 @@ void runPlanesAndLines(benchmark::State& state, const Clouds& c) {
   std::vector<double> ms;
   size_t i = 0, lines = 0, segments = 0;
   for (auto _ : state) {
-    const OrganizedCloud& cloud = c.clouds[i++ % c.clouds.size()];
+    const size_t k = i++ % c.clouds.size();
+    const OrganizedCloud& cloud = c.clouds[k];
     const auto t0 = std::chrono::steady_clock::now();
-    seg.run(cloud, &planes);
+    seg.run(cloud, c.colours[k], &planes);
     lx.run(cloud, planes, cv::Mat(), &out);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     lines += out.lines.size();
@@ -334,9 +341,10 @@ void runExtractor(benchmark::State& state, const Clouds& c, int threads = 1) {
   std::vector<double> ms, planes_ms, outlines_ms, lines_ms;
   size_t i = 0;
   for (auto _ : state) {
-    const OrganizedCloud& cloud = c.clouds[i++ % c.clouds.size()];
+    const size_t k = i++ % c.clouds.size();
+    const OrganizedCloud& cloud = c.clouds[k];
     const auto t0 = std::chrono::steady_clock::now();
-    ex.run(cloud, cv::Mat(), &f);
+    ex.run(cloud, c.colours[k], &f);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     planes_ms.push_back(f.planes_ms), outlines_ms.push_back(f.outlines_ms), lines_ms.push_back(f.lines_ms);
   }

@@ -49,6 +49,11 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Coplanar pieces are not merged through a cell this far (+3 std. errors) behind both: a gap; 0 = off"},
       {"planes.fine_cell_size_px", 0, 0, 64, true,
        "Second pass over unclaimed pixels with cells this size (narrow surfaces; 8 finds table aprons, ~1 ms); 0 = off"},
+      {"planes.step_seed_sigmas", 3, 0, 20, false,
+       "Step split: 4 px blocks this many std. errors off a large segment's plane seed a part a step proud of it "
+       "(a door frame at 3.5 m); 0 = off"},
+      {"planes.step_colour_step", 16, 0, 255, false,
+       "Step split: a part's mean colour must differ from its surroundings' by this (8-bit, any channel)"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},
       {"planes.merge_angle_deg", 5, 0.1, 89, false, "Regions whose normals are within this and whose points fit merge"},
       {"planes.pixel_distance_sigmas", 3, 0.5, 20, false, "A pixel joins a plane within this many sigma of it"},

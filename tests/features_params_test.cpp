@@ -21,6 +21,8 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_EQ(r.planes.fine_cell_size_px, d.planes.fine_cell_size_px);
   EXPECT_DOUBLE_EQ(r.planes.split_model_fraction, d.planes.split_model_fraction);
   EXPECT_DOUBLE_EQ(r.planes.see_through_m, d.planes.see_through_m);
+  EXPECT_DOUBLE_EQ(r.planes.step_seed_sigmas, d.planes.step_seed_sigmas);
+  EXPECT_DOUBLE_EQ(r.planes.step_colour_step, d.planes.step_colour_step);
   EXPECT_DOUBLE_EQ(r.planes.noise.disparity_sigma_px, d.planes.noise.disparity_sigma_px);
   EXPECT_EQ(r.outlines, d.outlines);
   EXPECT_DOUBLE_EQ(r.outline.simplify_px, d.outline.simplify_px);

@@ -291,8 +291,9 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: the body of the distribution is calibrated (median NEES
-  // 2.30 for an ideal 2.37; mean of the best 90 % 3.1); the mean over all
-  // is not (11.6; 22.7 before border cells entered the sandwich and the
+  // 2.34 for an ideal 2.37; mean of the best 90 % 3.0); the mean over all
+  // is not (10.3; 11.6 before the step split took door frames out of their
+  // walls, 22.7 before border cells entered the sandwich and the
   // cell-level Huber refit): the tail is
   // under-segmented planes -- a door at 3.3 m with a wall strip seen at a
   // grazing angle (3.6 deg off), small wall pieces at 3.1-3.7 m fitted 3.8
@@ -303,26 +304,28 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(median(nees), 2.0 * 2.37);
   EXPECT_LE(trimmed_mean, 4.0);
   EXPECT_GT(nees_mean, 0.0);
-  EXPECT_LE(nees_mean, 14.0);
+  EXPECT_LE(nees_mean, 12.0);
 }
 
-// The bar is 95 %. Measured over 13 places with the defaults: 83.6 %
-// overall, 86 % within 3 m; with the fine pass (planes.fine_cell_size_px = 8,
+// The bar is 95 %. Measured over 13 places with the defaults: 87.7 %
+// overall, 85.7 % within 3 m; with the fine pass (planes.fine_cell_size_px = 8,
 // off by default: it costs ~1 ms per 7-Scenes frame and splits more real
-// surfaces) 86.9 % and 94 %. The misses are mostly at 3-4.6 m, where sigma_z
-// is 16-37 mm: door frames 2 cm proud of their wall and narrower than a
-// cell, shelf boards and cabinet sides seen edge-on, parallel walls a few cm
-// apart seen at grazing angles down a corridor, and door leaves seen
-// edge-on; without the fine pass also table aprons and legs. The bounds hold
-// what is achieved, so a regression shows.
+// surfaces) 91.0 % and 93.9 %. The step split (plane_step.cpp) finds the door
+// frames 2 cm proud of their walls at 3.2-3.4 m (+2). The misses left: door
+// leaves and their edges seen edge-on or narrower than a cell (4), bookcase
+// backs 2 cm off their wall at 3.5 m at the image border, whose surroundings
+// are more bookcase (2), shelf boards and cabinet sides with under 2000
+// valid pixels (3), a door open 20 deg grown into its wall at 3.3 m, a door
+// frame at 2.4 m; without the fine pass also table aprons and legs. The
+// bounds hold what is achieved, so a regression shows.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
-  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.82, 0.84);
+  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84);
 }
 
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   PlaneSegmenterOptions o;
   o.fine_cell_size_px = 8;
-  scoreAgainstGroundTruth(o, 0.85, 0.91);
+  scoreAgainstGroundTruth(o, 0.90, 0.92);
 }
 
 TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {

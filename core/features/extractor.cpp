@@ -21,6 +21,8 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.fine_cell_size_px = p.getInt("planes.fine_cell_size_px");
   o.planes.split_model_fraction = p.get("planes.split_model_fraction");
   o.planes.see_through_m = p.get("planes.see_through_m");
+  o.planes.step_seed_sigmas = p.get("planes.step_seed_sigmas");
+  o.planes.step_colour_step = p.get("planes.step_colour_step");
   o.planes.grow_max_angle_deg = p.get("planes.grow_max_angle_deg");
   o.planes.merge_angle_deg = p.get("planes.merge_angle_deg");
   o.planes.pixel_distance_sigmas = p.get("planes.pixel_distance_sigmas");

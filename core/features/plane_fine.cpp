@@ -144,7 +144,7 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, PlaneSegmentation* 
           acc.add(best, u, v, p);
         }
       }
-      flushCandidates(acc, cand);
+      flushCandidates(acc, cand, -1);
     }
 }
 

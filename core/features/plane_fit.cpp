@@ -22,8 +22,9 @@ namespace {
 // s2 e2.p - rho has J_i = (e1.p, e2.p, -1) = A (p, 1), so sum w J J^T =
 // A M A^T. accurate: the iterative eigensolver, else the closed form. When
 // the fit degenerates, the normal is *fallback, or nothing changes (false).
+// fixed: the normal to use (the plane only takes its offset from M).
 bool planeFromMoments(const Eigen::Matrix4d& M, bool accurate, const Eigen::Vector3d* fallback, PlaneSegment* seg,
-                      Eigen::Matrix3d* info) {
+                      Eigen::Matrix3d* info, const Eigen::Vector3d* fixed = nullptr) {
   const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
   const Eigen::Matrix3d C = M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
@@ -31,7 +32,7 @@ bool planeFromMoments(const Eigen::Matrix4d& M, bool accurate, const Eigen::Vect
     es.compute(C);
   else
     es.computeDirect(C);
-  Eigen::Vector3d n = es.eigenvectors().col(0);
+  Eigen::Vector3d n = fixed ? *fixed : es.eigenvectors().col(0);
   if (es.info() != Eigen::Success || !n.allFinite()) {
     if (!fallback) return false;
     n = *fallback;
@@ -99,8 +100,12 @@ void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
     M.topRightCorner<3, 1>() = wp;
     M.bottomLeftCorner<1, 3>() = wp.transpose();
     M(3, 3) = a.w;
-    const Eigen::Vector3d& fallback = seg_fit_[size_t(seg_origin_[size_t(s)])].n;
-    planeFromMoments(M, true, &fallback, &seg, &seg_info_[size_t(s)]);
+    const int origin = seg_origin_[size_t(s)];
+    const Eigen::Vector3d& fallback = seg_fit_[size_t(origin)].n;
+    // A step split off a larger plane (plane_step.cpp) is parallel to it:
+    // a door frame 9 px wide at 3.4 m fits its own normal 60-75 deg off
+    // (the noise across its width), so it keeps its parent's.
+    planeFromMoments(M, true, &fallback, &seg, &seg_info_[size_t(s)], isStepCandidate(origin) ? &fallback : nullptr);
     const Eigen::Vector3d& n = seg.n_camera;
     seg.centroid_camera_m = Eigen::Vector3d(a.s[0], a.s[1], a.s[2]) / a.count;
     seg.pixel_count = a.count;
@@ -327,7 +332,7 @@ void PlaneSegmenter::robustRefit(PlaneSegmentation* out) {
     }
     for (int s = 0; s < kept; ++s) {
       const Eigen::Matrix4d& M = seg_robust_[size_t(s)];
-      if (!seg_outlying_[size_t(s)] || !(M(3, 3) > 0)) continue;
+      if (!seg_outlying_[size_t(s)] || !(M(3, 3) > 0) || isStepCandidate(seg_origin_[size_t(s)])) continue;
       planeFromMoments(M, false, nullptr, &out->segments[size_t(s)], &seg_info_[size_t(s)]);
     }
   }

@@ -281,7 +281,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           if (i != sub) h.subtract(acc.sums[i]);
         if (h.n > 0) acc.u0[sub] = u_begin, acc.u1[sub] = u_end - 1, acc.v0[sub] = v_begin, acc.v1[sub] = v_end - 1;
       }
-      flushCandidates(acc, cand);
+      flushCandidates(acc, cand, int(c));
       uint16_t used = 0;
       for (int i = 0; i < n_cand; ++i) used |= uint16_t(acc.sums[i].n > 0 ? 1u << i : 0u);
       cell_used_[c] = used;

@@ -41,6 +41,10 @@ void PlaneSegmenterOptions::Check() const {
   need(fine_cell_size_px == 0 || cell_size_px % fine_cell_size_px == 0,
        "fine_cell_size_px must divide cell_size_px");
   need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
+  need(step_seed_sigmas >= 0 && step_grow_sigmas > 0 && (step_seed_sigmas == 0 || step_grow_sigmas <= step_seed_sigmas) &&
+           step_min_segment_px >= 0 && step_max_part_fraction > 0 && step_max_part_fraction <= 1,
+       "step_seed_sigmas >= 0, 0 < step_grow_sigmas <= step_seed_sigmas, step_min_segment_px >= 0 and "
+       "step_max_part_fraction in (0, 1] needed");
   need(covariance_inflation > 0 && merge_covariance_inflation > 0, "covariance inflations must be > 0");
   need(min_covariance_clusters >= 2, "min_covariance_clusters must be >= 2");
   need(robust_cluster_sigmas >= 0, "robust_cluster_sigmas must be >= 0");
@@ -240,11 +244,11 @@ void PlaneSegmenter::CandidateSums::reset(int n) {
   for (int i = 0; i < n; ++i) sums[i] = Sums{}, u0[i] = v0[i] = INT32_MAX, u1[i] = v1[i] = -1;
 }
 
-void PlaneSegmenter::flushCandidates(const CandidateSums& acc, const int* cand) {
+void PlaneSegmenter::flushCandidates(const CandidateSums& acc, const int* cand, int cell) {
   for (int i = 0; i < cand[0]; ++i) {
     if (acc.sums[i].n <= 0) continue;
     addWeighted(acc.sums[i], cand[1 + i]);
-    cell_parts_.push_back({cand[1 + i], acc.sums[i]});
+    cell_parts_.push_back({cand[1 + i], acc.sums[i], cell});
     Weighted& a = seg_weighted_[size_t(cand[1 + i])];
     a.u0 = std::min(a.u0, acc.u0[i]), a.u1 = std::max(a.u1, acc.u1[i]);
     a.v0 = std::min(a.v0, acc.v0[i]), a.v1 = std::max(a.v1, acc.v1[i]);
@@ -414,7 +418,9 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, 
   out->regions = int(region_parent_.size());
   cell_parts_.clear();  // filled by flushCandidates()
   refinePixels(cloud, out);
+  coarse_segment_count_ = int(seg_fit_.size());
   finePass(cloud, out);
+  splitSteps(cloud, color_bgr, out);
   out->merged_regions = int(seg_fit_.size());
   finalFit(out);
 }

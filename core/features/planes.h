@@ -29,6 +29,11 @@
 //     along the normal); against a plane parallel to it, the region the
 //     pixel's cell grew into keeps it unless the other is nearer by
 //     `own_region_bonus` sigma^2. This recovers boundary and non-planar cells.
+//  3a. Step split (plane_step.cpp): in large segments, 4 x 4 px blocks whose
+//     mean lies a few standard errors off the plane seed parts; a part that
+//     is a sharp step off the plane, with its surroundings on it and another
+//     colour, becomes a segment parallel to it (a door frame 2 cm proud of
+//     its wall at 3.4 m, narrower than a cell and within one pixel's noise).
 //  3b. Optional fine pass (plane_fine.cpp, fine_cell_size_px): the pixels no
 //     segment took (and those of segments too small to keep) are tiled
 //     again with 8 px cells and grown, merged and assigned the same way:
@@ -46,12 +51,13 @@
 //     on the cells' mean residuals (plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
-// synthetic 640 x 480 frames with full noise, recall 84 % (86 % within 3 m;
-// with the fine pass 87 % and 94 %) of the ground-truth planes with >= 2000
-// px, normal error median 0.08 deg, offset error median 0.4 mm; covariance
+// synthetic 640 x 480 frames with full noise, recall 88 % (86 % within 3 m;
+// with the fine pass 91 % and 94 %) of the ground-truth planes with >= 2000
+// px, normal error median 0.09 deg, offset error median 0.5 mm; covariance
 // median NEES 2.3 (ideal 2.37) with covariance_inflation = 8 plus the
 // cluster-robust term and the cell-level Huber refit, but a tail from
-// under-segmented planes (mean 11.6; best 90 % 3.1). Timing: see the benchmark (the fine pass costs ~1 ms on 7-Scenes).
+// under-segmented planes (mean 10.3; best 90 % 3.0). Timing: see the
+// benchmark (the fine pass costs ~1 ms on 7-Scenes, the step split ~0.4 ms).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the
@@ -138,6 +144,29 @@ struct PlaneSegmenterOptions {
   // frames it lifts recall from 82 to 85 %, see tests/planes_test.cpp).
   int fine_cell_size_px = 0;
   double fine_min_valid_fraction = 0.5;
+  // Step split (plane_step.cpp): within a segment of at least
+  // step_min_segment_px pixels, 4 x 4 px blocks whose mean lies off the
+  // segment's plane by more than step_seed_sigmas of their own standard
+  // error (+ offset_floor_m) seed a part, grown over blocks beyond
+  // step_grow_sigmas of the same sign; a part of at least min_pixels whose
+  // mean is a step off the plane -- its surroundings on the plane, not a
+  // warp -- becomes a segment of its own: a door frame or a bookcase back
+  // 2 cm proud of its wall at 3.5 m, narrower than a cell and within one
+  // pixel's noise of the wall. step_seed_sigmas 0: off.
+  double step_seed_sigmas = 3.0;
+  double step_grow_sigmas = 1.5;
+  int step_min_segment_px = 8000;
+  double step_max_part_fraction = 0.25;  // of the segment's pixels, at most
+  // ... and across its border the block means fall by this share of its
+  // offset within 12 px (a step; a real sensor's wobble falls gradually).
+  double step_sharp_fraction = 0.6;
+  // ... and its mean colour differs from its surroundings' by this much in
+  // some channel (8-bit units). Without a colour image the step split is off.
+  double step_colour_step = 16;
+  // A seed block is also at least this far off the plane: near the camera,
+  // where a block's mean is known to a fraction of a mm, real sensors'
+  // sub-centimetre terraces would otherwise seed parts everywhere.
+  double step_min_m = 0.008;
   // The (s1, s2, rho) covariance is the inverse information of independent
   // points times this (1 is the textbook value), plus the cluster-robust term
   // below. Depth error is spatially correlated (1/8 px disparity steps,
@@ -260,6 +289,13 @@ class PlaneSegmenter {
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void splitSteps(const OrganizedCloud& cloud, const cv::Mat& color_bgr, PlaneSegmentation* out);
+  // splitSteps(): a part's pixels that move into step_moved_px_; then all
+  // of them to a new candidate on the segment's plane moved by offset_m.
+  void collectStepPixels(const OrganizedCloud& cloud, const PlaneSegmentation& out, int segment, int part,
+                         double offset_m);
+  void moveStepPixels(const OrganizedCloud& cloud, PlaneSegmentation* out, int segment, double offset_m);
+  void subtractWeighted(const Sums& points, int segment);  // the inverse of addWeighted()
   void fitCell(CellGrid& grid, size_t cell);  // its plane and whether it is planar
   void finalFit(PlaneSegmentation* out);
   void clusterCovariance(PlaneSegmentation* out);
@@ -300,6 +336,23 @@ class PlaneSegmenter {
   std::vector<uint8_t> seg_small_;  // candidates below min_pixels (fineCells())
   std::vector<int> cell_order_;
   std::vector<int> queue_;
+  int coarse_segment_count_ = 0;  // candidates from coarse regions (before the fine pass's)
+  // splitSteps(): per 4 x 4 px block its single candidate (-1: none or
+  // mixed), valid count, point sum, mean residual and its standard error,
+  // and its part (-1 none); per coarse cell the moved pixels' sums.
+  std::vector<int> step_label_, step_count_, step_part_;
+  std::vector<uint8_t> step_big_cell_;  // per coarse cell: a large segment is a candidate
+  struct StepPart {
+    int segment = -1, begin = 0, end = 0;  // its blocks: queue_[begin, end)
+    double sign = 1, pixels = 0, sum_r = 0, var_sum = 0;
+  };
+  std::vector<StepPart> step_parts_;
+  std::vector<float> step_sum_, step_r_, step_se_;
+  std::vector<float> step_resid_;  // pixel residuals in a part's window (NaN: not the segment's)
+  std::vector<Sums> step_moved_;
+  std::vector<int> step_moved_px_;  // v * width + u
+  std::vector<int> step_parent_;     // per candidate: the segment a step split off, -1 none
+  bool isStepCandidate(int c) const { return c >= 0 && size_t(c) < step_parent_.size() && step_parent_[size_t(c)] >= 0; }
   // Per region (at most one per cell).
   std::vector<Sums> region_sums_;
   std::vector<Fit> region_fit_;
@@ -346,13 +399,15 @@ class PlaneSegmenter {
       u0[i] = std::min(u0[i], u), u1[i] = std::max(u1[i], u), v0[i] = std::min(v0[i], v), v1[i] = std::max(v1[i], v);
     }
   };
-  void flushCandidates(const CandidateSums& acc, const int* cand);  // cand: count, then segment ids
+  // cand: count, then segment ids; cell: the coarse cell, -1 for a fine one.
+  void flushCandidates(const CandidateSums& acc, const int* cand, int cell);
   // The same sums kept per (cell, candidate) for the cluster-robust
   // covariance: the cells of several candidates are the segments' borders,
   // where slivers of neighbouring surfaces sit (clusterCovariance()).
   struct CellPart {
     int segment;  // candidate index (before finalFit()'s renumbering)
     Sums sums;
+    int cell = -1;  // coarse cell (-1: a fine-pass cell)
   };
   std::vector<CellPart> cell_parts_;
   // clusterCovariance(): every (cell, segment) cluster of the kept segments,

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -326,6 +327,82 @@ TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   PlaneSegmenterOptions o;
   o.fine_cell_size_px = 8;
   scoreAgainstGroundTruth(o, 0.90, 0.92);
+}
+
+// A wall 3.4 m away facing the camera with a door-frame jamb 10 px wide and
+// 2 cm proud of it: one pixel's noise there is 2 cm, so only the step split
+// (4 x 4 px block means) finds the jamb, and only with its other colour.
+struct JambScene {
+  cv::Mat depth, colour_two, colour_one;
+  static constexpr int u0 = 301, u1 = 311;  // the jamb's columns [u0, u1)
+};
+
+JambScene jambScene(const PinholeIntrinsics& K, double units_per_m) {
+  const DepthNoiseModel noise(K);
+  JambScene j;
+  j.depth.create(K.height, K.width, CV_16UC1);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const double z = u >= JambScene::u0 && u < JambScene::u1 ? 3.38 : 3.40;
+      j.depth.at<uint16_t>(v, u) = uint16_t(std::lround((z + noise.sigmaZ(z) * unit(rng)) * units_per_m));
+    }
+  j.colour_one = cv::Mat(K.height, K.width, CV_8UC3, cv::Scalar(200, 200, 200));
+  j.colour_two = j.colour_one.clone();
+  j.colour_two.colRange(JambScene::u0, JambScene::u1).setTo(cv::Scalar(120, 150, 180));
+  return j;
+}
+
+// The segment holding most of the jamb's pixels, and how many of its pixels are on the jamb.
+std::pair<int, int> jambSegment(const PlaneSegmentation& out) {
+  std::map<int, int> on;
+  for (int v = 0; v < out.labels.rows; ++v)
+    for (int u = JambScene::u0; u < JambScene::u1; ++u)
+      if (out.labels.at<int32_t>(v, u) >= 0) ++on[out.labels.at<int32_t>(v, u)];
+  std::pair<int, int> best{-1, 0};
+  for (const auto& [l, n] : on)
+    if (n > best.second) best = {l, n};
+  return best;
+}
+
+TEST(PlaneSegmenter, StepSplitFindsADoorFrameWithinOnePixelsNoiseOfItsWall) {
+  PinholeIntrinsics K;
+  RgbdCalibration calib;
+  calib.depth = calib.color = K;
+  calib.depth_units_per_m = 5000;
+  const JambScene scene = jambScene(K, calib.depth_units_per_m);
+  OrganizedCloud cloud;
+  BackProjector(calib).run(scene.depth, &cloud);
+  PlaneSegmentation out;
+  PlaneSegmenter seg(K);
+  seg.run(cloud, scene.colour_two, &out);
+  const auto [jamb, on_jamb] = jambSegment(out);
+  ASSERT_GE(jamb, 0);
+  const PlaneSegment& j = out.segments[size_t(jamb)];
+  // Its own segment: mostly the jamb, most of the jamb, parallel to the
+  // wall and 2 cm in front of it.
+  EXPECT_GT(on_jamb, 0.7 * (JambScene::u1 - JambScene::u0) * K.height);
+  EXPECT_GT(on_jamb, 0.8 * j.pixel_count);
+  EXPECT_LT(std::acos(std::min(-j.n_camera.z(), 1.0)) * 180 / M_PI, 1.0);
+  EXPECT_NEAR(-j.rho_m, 3.38, 0.005);
+  EXPECT_TRUE(j.cov_s1_s2_rho.allFinite());
+  int wall = -1;
+  for (size_t s = 0; s < out.segments.size(); ++s)
+    if (out.segments[s].pixel_count > 200000) wall = int(s);
+  ASSERT_GE(wall, 0);
+  EXPECT_NEAR(-out.segments[size_t(wall)].rho_m, 3.40, 0.002);
+  // One colour, no colour image, or the split switched off: a step within
+  // the noise is not told from real sensors' terraces, the jamb stays in the wall.
+  for (int variant = 0; variant < 3; ++variant) {
+    PlaneSegmenterOptions o;
+    if (variant == 2) o.step_seed_sigmas = 0;
+    PlaneSegmenter plain(K, o);
+    plain.run(cloud, variant == 0 ? scene.colour_one : variant == 1 ? cv::Mat() : scene.colour_two, &out);
+    const auto [s, n] = jambSegment(out);
+    ASSERT_GE(s, 0) << "variant " << variant;
+    EXPECT_GT(out.segments[size_t(s)].pixel_count, 200000) << "variant " << variant;
+  }
 }
 
 TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {

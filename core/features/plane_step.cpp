@@ -27,21 +27,6 @@ constexpr int kRingBlocks = 3;   // the surroundings are probed this many blocks
 constexpr int kSmoothRadius = 2;  // the 5 x 5 mean residual that decides a pixel
 }  // namespace
 
-void PlaneSegmenter::subtractWeighted(const Sums& in, int s) {
-  // addWeighted() in reverse, with the weight at these points' centroid
-  // (the original sums' centroid lay within the same cell: nearly the same).
-  const PixelPlane& f = pixel_planes_[size_t(s)];
-  const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
-  const double np = f.nx * x + f.ny * y + f.nz * z;
-  const double w = 1.0 / (z * z * (f.a * np * np + f.b));
-  Weighted& a = seg_weighted_[size_t(s)];
-  a.w -= w * in.n;
-  for (int i = 0; i < 3; ++i) a.wp[i] -= w * in.s[i], a.s[i] -= in.s[i];
-  for (int i = 0; i < 6; ++i) a.wpp[i] -= w * in.ss[i];
-  a.z3 -= in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0);
-  a.count -= int(in.n);
-}
-
 void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& color_bgr, PlaneSegmentation* out) {
   step_parent_.assign(seg_fit_.size(), -1);
   // Colour is required: below one disparity quantum (37 mm at 3.4 m) a
@@ -348,7 +333,7 @@ void PlaneSegmenter::moveStepPixels(const OrganizedCloud& cloud, PlaneSegmentati
   for (size_t c = 0; c < step_moved_.size(); ++c) {
     const Sums& m = step_moved_[c];
     if (m.n <= 0) continue;
-    subtractWeighted(m, L);
+    addWeighted(m, L, -1);
     addWeighted(m, q);
     const int* cand = &cell_candidates_[10 * c];
     if (cand[0] == 1 && cand[1] == L) {

@@ -380,19 +380,21 @@ void PlaneSegmenter::mergeRegions(const CellGrid& grid, int gap_cells) {
     }
 }
 
-void PlaneSegmenter::addWeighted(const Sums& in, int s) {
+void PlaneSegmenter::addWeighted(const Sums& in, int s, double sign) {
   // The points' moments with one weight, 1 / sigma_n^2 at their centroid.
+  // sign -1 takes them out again (plane_step.cpp; with the weight at these
+  // points' centroid, which lies within the cell they were added with).
   const PixelPlane& f = pixel_planes_[size_t(s)];
   const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
   const double np = f.nx * x + f.ny * y + f.nz * z;
-  const double w = 1.0 / (z * z * (f.a * np * np + f.b));
+  const double w = sign / (z * z * (f.a * np * np + f.b));
   Weighted& a = seg_weighted_[size_t(s)];
   a.w += w * in.n;
-  for (int i = 0; i < 3; ++i) a.wp[i] += w * in.s[i], a.s[i] += in.s[i];
+  for (int i = 0; i < 3; ++i) a.wp[i] += w * in.s[i], a.s[i] += sign * in.s[i];
   for (int i = 0; i < 6; ++i) a.wpp[i] += w * in.ss[i];
   // sum z^3 to second order about the mean: N zm^3 + 3 zm sum (z - zm)^2
-  a.z3 += in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0);
-  a.count += int(in.n);
+  a.z3 += sign * (in.n * z * z * z + 3 * z * std::max(in.ss[5] - in.n * z * z, 0.0));
+  a.count += int(sign * in.n);
 }
 
 void PlaneSegmenter::run(const OrganizedCloud& cloud, PlaneSegmentation* out) { run(cloud, cv::Mat(), out); }

@@ -285,7 +285,7 @@ class PlaneSegmenter {
   void splitRegions();
   bool wereSplit(int root_a, int root_b);  // one was split off the other (never re-merged)
   void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
-  void addWeighted(const Sums& points, int segment);  // into seg_weighted_[segment]
+  void addWeighted(const Sums& points, int segment, double sign = 1);  // into seg_weighted_[segment] (-1: out)
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
@@ -295,7 +295,6 @@ class PlaneSegmenter {
   void collectStepPixels(const OrganizedCloud& cloud, const PlaneSegmentation& out, int segment, int part,
                          double offset_m);
   void moveStepPixels(const OrganizedCloud& cloud, PlaneSegmentation* out, int segment, double offset_m);
-  void subtractWeighted(const Sums& points, int segment);  // the inverse of addWeighted()
   void fitCell(CellGrid& grid, size_t cell);  // its plane and whether it is planar
   void finalFit(PlaneSegmentation* out);
   void clusterCovariance(PlaneSegmentation* out);

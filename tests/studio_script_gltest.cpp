@@ -46,6 +46,11 @@ TEST(StudioScript, ParsesQuotedArgumentsAndSkipsComments) {
   // Lines of only whitespace are blank (found by fuzz_studio_script: "\r\r").
   EXPECT_TRUE(parseScript("\r\r", "s.txt").empty());
   EXPECT_EQ(parseScript("\f\v\nwait 1\n", "s.txt").size(), 1u);
+  // A denormal position is a number (found by fuzz_studio_script: std::stod
+  // threw out_of_range on "55e-325").
+  const auto d = parseScript("click \"\" 0.25  55e-325\n", "s.txt");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].args.size(), 3u);
 }
 
 TEST(StudioScript, ErrorsNameTheFileAndLine) {

@@ -45,13 +45,15 @@ int scriptKeyCode(const std::string& name) {
   return -1;
 }
 
-namespace {
-
-bool parseNumber(const std::string& s, double* out) {
+bool parseScriptNumber(const std::string& s, double* out) {
   std::istringstream in(s);
   in >> *out;
   return !in.fail() && in.peek() == EOF && std::isfinite(*out);
 }
+
+namespace {
+
+bool parseNumber(const std::string& s, double* out) { return parseScriptNumber(s, out); }
 
 const char* const kTabs[] = {"Recording", "Map", "Builder", "Settings", "Frame", "Localise"};
 
@@ -139,7 +141,8 @@ std::vector<ScriptCommand> parseScript(const std::string& text, const std::files
     if (c.verb == "click" || c.verb == "double-click") {
       numbers(1, 3);
       for (size_t k = 1; k < c.args.size(); ++k) {
-        const double f = std::stod(c.args[k]);
+        double f = 0;
+        parseNumber(c.args[k], &f);  // checked just above; std::stod would throw on "55e-325"
         if (f < 0 || f > 1) bad("click: the position inside the widget '" + c.args[k] + "' is not within 0..1");
       }
     }

@@ -52,4 +52,8 @@ std::vector<ScriptCommand> loadScript(const std::filesystem::path& file);
 // The GLFW key code (the studio's key numbering) of a script key name, -1 if unknown.
 int scriptKeyCode(const std::string& name);
 
+// A script's number: the whole word, finite (a denormal such as 55e-325 is
+// read as what it is, not an error). False when it is not a number.
+bool parseScriptNumber(const std::string& word, double* out);
+
 }  // namespace facet::ui

@@ -73,7 +73,11 @@ bool ScriptRunner::step(ImGuiIO& io, StudioModel& model) {
     return false;
   }
   const ScriptCommand& c = commands_[next_];
-  auto num = [&](size_t k) { return std::stod(c.args[k]); };
+  auto num = [&](size_t k) {  // parseScript() checked every number
+    double x = 0;
+    parseScriptNumber(c.args[k], &x);
+    return std::clamp(x, -1e9, 1e9);  // int and float conversions below stay defined
+  };
   if (phase_ == 0) log_.push_back(std::to_string(c.line) + " " + c.verb + (c.args.empty() ? "" : " " + c.args[0]));
 
   if (c.verb == "open-recording") {

@@ -227,8 +227,8 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
   bool any = false;
   for (int a = 0; a < S; ++a)
     for (int b = a + 1; b < S; ++b) {
-      const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
       if (seg_adjacent_[size_t(a) * S + b] < opt_.merge_min_shared_cells) continue;
+      const PlaneSegment &pa = out->segments[size_t(a)], &pb = out->segments[size_t(b)];
       // Large planes are fitted from thousands of pixels, so mostly the
       // systematic part of the offset test remains (cf. offsetTolerance()).
       // Small ones (pieces of a table apron from the fine pass) are poorly

@@ -257,11 +257,12 @@ void PlaneSegmenter::collectStepPixels(const OrganizedCloud& cloud, const PlaneS
                                        double offset_m) {
   const int bx = width_ / kBlock, by = height_ / kBlock;
   // The part's blocks' box, one block wider (its border blocks straddle the step).
+  const StepPart& sp = step_parts_[size_t(part)];
   int x0 = bx, y0 = by, x1 = -1, y1 = -1;
-  for (int y = 0; y < by; ++y)
-    for (int x = 0; x < bx; ++x)
-      if (step_part_[size_t(y) * size_t(bx) + size_t(x)] == part)
-        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  for (int b = sp.begin; b < sp.end; ++b) {
+    const int x = queue_[size_t(b)] % bx, y = queue_[size_t(b)] / bx;
+    x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  }
   if (x1 < 0) return;
   x0 = std::max(x0 - 1, 0), y0 = std::max(y0 - 1, 0), x1 = std::min(x1 + 1, bx - 1), y1 = std::min(y1 + 1, by - 1);
   const int u0 = x0 * kBlock, v0 = y0 * kBlock, w = (x1 - x0 + 1) * kBlock, h = (y1 - y0 + 1) * kBlock;

@@ -113,13 +113,14 @@ std::vector<std::filesystem::path> writeRecognitionFiles(const eval::Recognition
   const std::string slug = datasetSlug(d);
   std::ostringstream q;
   q << "subset,query,positive,answer,in_place,score,posterior,accepted,model_ok,pose_ok,correct,t_err_m,r_err_deg,"
-       "fchi,hypotheses,processing_ms,localisation_ms\n";
+       "fchi,hypotheses,processing_ms,localisation_ms,truth_score\n";
   for (const auto& x : d.queries)
     q << x.subset << ',' << x.name << ',' << x.positive << ',' << x.answer << ',' << x.in_place << ','
       << fmt("%.3f", x.score) << ',' << fmt("%.4f", x.posterior) << ',' << x.acceptedAt(th) << ',' << x.model_ok
       << ',' << x.pose_ok << ',' << x.correctAt(th) << ',' << fmt("%.4f", x.t_err_m) << ','
       << fmt("%.3f", x.r_err_deg) << ',' << x.fchi << ',' << x.generated << ','
-      << fmt("%.3f", x.processing.total()) << ',' << fmt("%.3f", x.localisation.total_ms) << '\n';
+      << fmt("%.3f", x.processing.total()) << ',' << fmt("%.3f", x.localisation.total_ms) << ','
+      << (std::isnan(x.truth_score) ? std::string() : fmt("%.3f", x.truth_score)) << '\n';
   files.push_back(out / (slug + "_queries.csv"));
   writeFileAtomically(files.back(), q.str());
   std::ostringstream t;

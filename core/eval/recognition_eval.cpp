@@ -15,6 +15,7 @@
 #include "core/error.h"
 #include "core/keyframes.h"
 #include "core/parallel.h"
+#include "core/recognition/explain.h"
 
 namespace facet::eval {
 
@@ -81,6 +82,16 @@ std::vector<QueryOutcome> runQueries(const std::vector<QueryJob>& jobs, const Ma
             rotationErrorDeg(T, job.T_world_query) <= o.correct_deg)
           q.fchi = int(i) + 1;
       }
+    }
+    if (job.positive && !job.correct_models.empty()) {
+      int nearest = -1;
+      double best_d = 0;
+      for (int m : job.correct_models) {
+        const double d = (map.models[size_t(m)].T_map_model.translation() - job.T_world_query.translation()).norm();
+        if (nearest < 0 || d < best_d) nearest = m, best_d = d;
+      }
+      const Eigen::Isometry3d T_model_query = map.models[size_t(nearest)].T_map_model.inverse() * job.T_world_query;
+      q.truth_score = recognition::explainPose(map, nearest, query, T_model_query, ro).scored.score;
     }
     out[k] = std::move(q);
     if (progress) {

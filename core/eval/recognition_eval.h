@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 #include "core/recognition/map_builder.h"
@@ -49,6 +50,11 @@ struct QueryOutcome {
   double score = 0, posterior = 0;
   double t_err_m = -1, r_err_deg = -1;  // of the answer's pose (-1: no hypothesis)
   int fchi = 0;                          // 1-based rank of the first correct hypothesis, 0: none
+  // Positives: the score the nearest right local model gets at the
+  // ground-truth pose (explainPose; NaN: not computed). Above `score` while
+  // the answer is wrong, the right hypothesis was never generated; below it,
+  // the scoring preferred the wrong one.
+  double truth_score = std::numeric_limits<double>::quiet_NaN();
   int generated = 0;
   std::string answer;                    // the local model named
   recognition::ProcessingTimes processing;

@@ -99,6 +99,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Hypotheses generated per query: this many per local model of the map, at most max_hypotheses"},
       {"recognition.max_hypotheses", 1500, 1, 1e6, true,
        "Hypotheses generated per query over the whole map at most, the most informative seeds first"},
+      {"recognition.seed_levels_per_nat", 1, 0, 10, false,
+       "Seed order: a seed pair waits this many rank levels per nat its appearance terms fall short of the best (0 = rank only)"},
       {"recognition.normal_floor_deg", 1.5, 0, 30, false,
        "Added to every normal's sigma when matching (segmentations of two views differ)"},
       {"recognition.offset_floor_m", 0.02, 0, 1, false, "Added to every plane offset's sigma when matching"},
@@ -127,6 +129,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "A local model stands for poses within this distance of one of its images (0 = any)"},
       {"recognition.place_angle_deg", 30, 0, 180, false,
        "... and optical axes within this angle of that image's (0 = any)"},
+      {"recognition.place_margin_nats", 20, 0, 1000, false,
+       "A pose outside every place must score this much more than the best inside to be the answer (unknown place)"},
   };
   return k;
 }

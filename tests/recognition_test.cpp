@@ -439,7 +439,13 @@ void checkInvariants(const RecognitionResult& r, const Map& map, const LocalMode
   for (size_t k = 0; k < r.ranked.size(); ++k) {
     const Hypothesis& h = r.ranked[k];
     if (k > 0) {
-      EXPECT_GE(r.ranked[k - 1].score, h.score) << "ranked by score, rank " << k;
+      EXPECT_GE(r.ranked[k - 1].score + r.ranked[k - 1].log_prior, h.score + h.log_prior)
+          << "ranked by score + log prior, rank " << k;
+    }
+    // The prior: 0 inside a place, -place_margin_nats outside.
+    EXPECT_EQ(h.log_prior, h.in_place ? 0.0 : -o.place_margin_nats);
+    if (k == 0 && !h.in_place) {
+      EXPECT_FALSE(r.known) << "the answer's pose is outside every place";
     }
     EXPECT_GE(h.posterior, 0.0);
     EXPECT_LE(h.posterior, 1.0);

@@ -13,6 +13,7 @@ using detail::PreparedLine;
 using detail::PreparedModel;
 using detail::PreparedSurface;
 using detail::SeedPair;
+using detail::descriptorLlr;
 
 namespace {
 
@@ -73,7 +74,6 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
   const auto& qs = query.surfaces;
   const int nq = std::min<int>(int(qs.size()), o.seed_surfaces);
   const double min_angle = o.min_pair_angle_deg * kDeg, floor_angle = o.pair_angle_floor_deg * kDeg;
-  const double floor_o2 = o.offset_floor_m * o.offset_floor_m;
   // The query's seed pairs, by rank sum.
   struct QPair {
     int i, k;
@@ -87,12 +87,29 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
       qpairs[size_t(i + k)].push_back({i, k, angle, std::sqrt(normalSigma2(qs[i]) + normalSigma2(qs[k]))});
     }
   const int max_rank = int(pairs_by_rank.size()) - 1 + int(qpairs.size()) - 1;
-  const double cos_vote = std::cos(10 * kDeg), sin_cross = std::sin(o.min_pair_angle_deg * kDeg);
   // Elevations (n . g) may differ by about the tolerance's sine.
-  const double sin_gravity = std::sin(o.gravity_tolerance_deg * kDeg), cos_gravity = std::cos(o.gravity_tolerance_deg * kDeg);
+  const double sin_gravity = std::sin(o.gravity_tolerance_deg * kDeg);
   int attempts = 0;
   const int max_attempts = 8 * o.max_hypotheses;
-  for (int r = 0; r <= max_rank && int(out->size()) < o.max_hypotheses && attempts < max_attempts; ++r) {
+  auto full = [&] { return int(out->size()) >= o.max_hypotheses || attempts >= max_attempts; };
+  // Seed combinations go in order of rank sum, each deferred by
+  // seed_levels_per_nat levels per nat its two correspondences' appearance
+  // log-likelihood ratios (descriptorLlr) fall short of the best: the ranks
+  // say how informative the surfaces are, the appearance how likely the
+  // correspondences are right, so the budget goes to likely seeds first.
+  // (eps_s, a threshold, prunes only the hopeless: a lighting change lowers
+  // true pairs' h, which then come later instead of never.)
+  const double best_llr = 3 * o.descriptor_weight;
+  const int max_defer = int(std::ceil(2 * 5 * o.descriptor_weight * o.seed_levels_per_nat)) + 1;
+  for (auto& d : deferred) d.clear();
+  if (deferred.size() < size_t(max_rank + max_defer + 1)) deferred.resize(size_t(max_rank + max_defer + 1));
+  for (int r = 0; r <= max_rank + max_defer && !full(); ++r) {
+    for (const DeferredSeed& d : deferred[size_t(r)]) {
+      if (full()) break;
+      ++attempts;
+      seedHypotheses(o, d.qi, d.qk, *d.mp, d.ja, d.jb, out);
+    }
+    if (r > max_rank) continue;
     for (int rq = 0; rq < int(qpairs.size()) && rq <= r; ++rq) {
       const int rm = r - rq;
       if (rm >= int(pairs_by_rank.size())) continue;
@@ -103,7 +120,7 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
         auto lo = std::lower_bound(group.begin(), group.end(), qp.angle - window,
                                    [](const SeedPair& p, double a) { return p.angle_rad < a; });
         for (auto it = lo; it != group.end() && it->angle_rad <= qp.angle + window; ++it) {
-          if (int(out->size()) >= o.max_hypotheses || attempts >= max_attempts) break;
+          if (full()) break;
           const SeedPair& mp = *it;
           const double sig = std::sqrt(qp.sigma * qp.sigma + double(mp.sigma_rad) * mp.sigma_rad);
           if (std::abs(qp.angle - mp.angle_rad) > 3 * sig + floor_angle) continue;
@@ -118,145 +135,167 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
             if ((std::abs(s1) > 0.3 && std::abs(s2) > 0.3 && (s1 > 0) != (s2 > 0)) ||
                 (std::abs(s3) > 0.3 && std::abs(s4) > 0.3 && (s3 > 0) != (s4 > 0)))
               continue;
-            // Gravity: each normal's elevation must agree, and so must the rotation.
+            // Gravity: each normal's elevation must agree (and the rotation, in seedHypotheses()).
             const bool gravity = !query_gravity.isZero() && !M.gravity.isZero();
             if (gravity && (std::abs(qa.n.dot(query_gravity) - ma.n.dot(M.gravity)) > sin_gravity ||
                             std::abs(qb.n.dot(query_gravity) - mb.n.dot(M.gravity)) > sin_gravity))
               continue;
-            if (o.eps_s > 0 && (similarityOf(mp.model, qp.i, ja) < o.eps_s ||
-                                similarityOf(mp.model, qp.k, jb) < o.eps_s)) {
+            const float ha = similarityOf(mp.model, qp.i, ja), hb = similarityOf(mp.model, qp.k, jb);
+            if (o.eps_s > 0 && (ha < o.eps_s || hb < o.eps_s)) {
               ++stats->pruned_by_descriptor;
               continue;
             }
+            const double shortfall = 2 * best_llr - descriptorLlr(o, ha) - descriptorLlr(o, hb);
+            const int defer = std::clamp(int(std::lround(o.seed_levels_per_nat * shortfall)), 0, max_defer);
+            if (defer > 0) {
+              deferred[size_t(r + defer)].push_back({qp.i, qp.k, &mp, ja, jb});
+              continue;
+            }
             ++attempts;
-            Pose P;
-            P.R = alignPair(qa.n, qb.n, ma.n, mb.n);
-            if (gravity && (P.R * query_gravity).dot(M.gravity) < cos_gravity) continue;
-            // Translation across the intersection line: n_m . t = rho_m - rho_q for both.
-            const double c = ma.n.dot(mb.n);
-            const double d1 = ma.rho - qa.rho, d2 = mb.rho - qb.rho;
-            const double det = 1 - c * c;
-            const double alpha = (d1 - c * d2) / det, beta = (d2 - c * d1) / det;
-            const Eigen::Vector3d t0 = alpha * ma.n + beta * mb.n;
-            const Eigen::Vector3d dir = ma.n.cross(mb.n).normalized();
-            // 1-D evidence accumulation along dir.
-            votes.clear();
-            // Model planes not parallel to the line; their n . dir and n . t0.
-            model_nd.clear();
-            for (size_t j = 0; j < M.own; ++j) {
-              const auto& mpl = M.planes[j];
-              const double nd = mpl.nx * dir.x() + mpl.ny * dir.y() + mpl.nz * dir.z();
-              if (std::abs(nd) < sin_cross) continue;
-              model_nd.push_back({int(j), nd, mpl.rho - (mpl.nx * t0.x() + mpl.ny * t0.y() + mpl.nz * t0.z())});
-            }
-            for (size_t i = 0; i < qs.size() && !model_nd.empty(); ++i) {
-              const Eigen::Vector3d nq = P.R * qs[i].n;
-              for (const auto& mn : model_nd) {
-                const auto& mpl = M.planes[size_t(mn.j)];
-                if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_vote) continue;
-                if (o.eps_s > 0 && similarityOf(mp.model, int(i), mn.j) < o.eps_s) continue;
-                const double lambda = (mn.rho_minus_t0 - qs[i].rho) / mn.nd;
-                const double var = (qs[i].var_centroid + mpl.var_centroid + floor_o2) / (mn.nd * mn.nd);
-                votes.push_back({lambda, var});
-              }
-            }
-            if (o.use_lines)
-              for (const PreparedLine& ql : query.lines) {
-                const Eigen::Vector3d u = P.R * ql.u, m = P.R * ql.mid + t0;
-                for (const PreparedLine& ml : M.lines) {
-                  if (std::abs(u.dot(ml.u)) < cos_vote) continue;
-                  const Eigen::Vector3d pd = dir - ml.u * ml.u.dot(dir);
-                  const double pd2 = pd.squaredNorm();
-                  if (pd2 < sin_cross * sin_cross) continue;
-                  const double lambda = pd.dot(ml.mid - m) / pd2;
-                  const double var = (ql.cov_mid.trace() + ml.cov_mid.trace()) / 3 + floor_o2;
-                  votes.push_back({lambda, var / pd2});
-                }
-              }
-            // Up to two values of the last DoF: the fullest bin and, when the
-            // votes split (a repeated structure along the line), the fullest
-            // bin clear of the first holding at least half its weight.
-            double lambdas[2] = {0, 0};
-            int supports[2] = {0, 0}, n_lambda = 0;
-            if (!votes.empty()) {
-              // Gaussian votes into 2 cm bins over +-4 m (each vote's own sigma).
-              std::fill(bins.begin(), bins.end(), 0.f);
-              for (const auto& v : votes) {
-                const double sigma = std::sqrt(v.sigma2);
-                const int c = int(std::lround((v.lambda + kVoteRange) / kVoteBin));
-                const int half = std::min(int(std::ceil(2.5 * sigma / kVoteBin)), 50);
-                const double inv = 1 / sigma;
-                // exp(-x^2/2) along x_k = x_0 + k dx by two products a bin:
-                // g_{k+1} = g_k r_k, r_{k+1} = r_k exp(-dx^2).
-                const int b0 = std::max(0, c - half), b1 = std::min(kVoteBins - 1, c + half);
-                const double x0 = (b0 * kVoteBin - kVoteRange - v.lambda) * inv, dx = kVoteBin * inv;
-                double g = std::exp(-0.5 * x0 * x0), r = std::exp(-x0 * dx - 0.5 * dx * dx);
-                const double q = std::exp(-dx * dx);
-                for (int b = b0; b <= b1; ++b) {
-                  bins[size_t(b)] += float(inv * g);
-                  g *= r, r *= q;
-                }
-              }
-              const int best = int(std::max_element(bins.begin(), bins.end()) - bins.begin());
-              int second = -1;
-              const int clear = int(0.15 / kVoteBin);
-              for (int b = 0; b < kVoteBins; ++b)
-                if (std::abs(b - best) > clear && bins[size_t(b)] >= 0.5f * bins[size_t(best)] &&
-                    (second < 0 || bins[size_t(b)] > bins[size_t(second)]))
-                  second = b;
-              for (int peak : {best, second}) {
-                if (peak < 0) continue;
-                // The weighted mean of the votes within 3 sigma of the peak.
-                const double l0 = peak * kVoteBin - kVoteRange;
-                double sw = 0, sl = 0;
-                int support = 0;
-                for (const auto& v : votes) {
-                  const double d = v.lambda - l0;
-                  if (d * d > 9 * v.sigma2) continue;
-                  sw += 1 / v.sigma2, sl += v.lambda / v.sigma2, ++support;
-                }
-                if (sw <= 0) continue;
-                lambdas[n_lambda] = sl / sw, supports[n_lambda] = support, ++n_lambda;
-              }
-            }
-            if (n_lambda == 0) {
-              // No evidence: centre the two seeds' extents along the line.
-              auto centreAlong = [&](const PreparedSurface& s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-                const Eigen::Vector3d mid = s.c + s.ex * 0.5 * (s.ext[0] + s.ext[1]) + s.ey * 0.5 * (s.ext[2] + s.ext[3]);
-                return dir.dot(R * mid + t);
-              };
-              const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-              lambdas[0] = 0.5 * (centreAlong(ma, I, Eigen::Vector3d::Zero()) - centreAlong(qa, P.R, t0) +
-                                  centreAlong(mb, I, Eigen::Vector3d::Zero()) - centreAlong(qb, P.R, t0));
-              n_lambda = 1;
-            }
-            for (int li = 0; li < n_lambda && int(out->size()) < o.max_hypotheses; ++li) {
-              P.t = t0 + lambdas[li] * dir;
-              // A near-duplicate of an earlier hypothesis of this model adds nothing.
-              bool dup = false;
-              auto& mine = poses_of_model[size_t(mp.model)];
-              for (const detail::Pose& e : mine)
-                if ((e.t - P.t).squaredNorm() < 0.05 * 0.05 && (e.R.transpose() * P.R).trace() > kCos3DegTrace) {
-                  dup = true;
-                  break;
-                }
-              if (dup) continue;
-              if (mine.empty()) models_with_poses.push_back(mp.model);
-              mine.push_back(P);
-              Hypothesis hyp;
-              hyp.model = mp.model;
-              hyp.T_model_query.linear() = P.R;
-              hyp.T_model_query.translation() = P.t;
-              hyp.seed_query[0] = qp.i, hyp.seed_query[1] = qp.k;
-              hyp.seed_model[0] = ja, hyp.seed_model[1] = jb;
-              hyp.last_dof_votes = supports[li];
-              hyp.generated_rank = int(out->size());
-              out->push_back(std::move(hyp));
-            }
+            seedHypotheses(o, qp.i, qp.k, mp, ja, jb, out);
           }
         }
       }
     }
+  }
+}
+
+void Recognizer::Impl::seedHypotheses(const RecognizerOptions& o, int qi, int qk, const SeedPair& mp, int ja, int jb,
+                                      std::vector<Hypothesis>* out) {
+  // The pose of query surfaces (qi, qk) on model surfaces (ja, jb): the
+  // rotation and two translational DoF from the pair, the last DoF by 1-D
+  // evidence accumulation along their intersection line.
+  const auto& qs = query.surfaces;
+  const PreparedModel& M = models[size_t(mp.model)];
+  const PreparedSurface &qa = qs[qi], &qb = qs[qk];
+  const PreparedSurface &ma = M.surfaces[ja], &mb = M.surfaces[jb];
+  const double cos_vote = std::cos(10 * kDeg), sin_cross = std::sin(o.min_pair_angle_deg * kDeg);
+  const double floor_o2 = o.offset_floor_m * o.offset_floor_m;
+  const bool gravity = !query_gravity.isZero() && !M.gravity.isZero();
+  const double cos_gravity = std::cos(o.gravity_tolerance_deg * kDeg);
+  Pose P;
+  P.R = alignPair(qa.n, qb.n, ma.n, mb.n);
+  if (gravity && (P.R * query_gravity).dot(M.gravity) < cos_gravity) return;
+  // Translation across the intersection line: n_m . t = rho_m - rho_q for both.
+  const double c = ma.n.dot(mb.n);
+  const double d1 = ma.rho - qa.rho, d2 = mb.rho - qb.rho;
+  const double det = 1 - c * c;
+  const double alpha = (d1 - c * d2) / det, beta = (d2 - c * d1) / det;
+  const Eigen::Vector3d t0 = alpha * ma.n + beta * mb.n;
+  const Eigen::Vector3d dir = ma.n.cross(mb.n).normalized();
+  // 1-D evidence accumulation along dir.
+  votes.clear();
+  // Model planes not parallel to the line; their n . dir and n . t0.
+  model_nd.clear();
+  for (size_t j = 0; j < M.own; ++j) {
+    const auto& mpl = M.planes[j];
+    const double nd = mpl.nx * dir.x() + mpl.ny * dir.y() + mpl.nz * dir.z();
+    if (std::abs(nd) < sin_cross) continue;
+    model_nd.push_back({int(j), nd, mpl.rho - (mpl.nx * t0.x() + mpl.ny * t0.y() + mpl.nz * t0.z())});
+  }
+  for (size_t i = 0; i < qs.size() && !model_nd.empty(); ++i) {
+    const Eigen::Vector3d nq = P.R * qs[i].n;
+    for (const auto& mn : model_nd) {
+      const auto& mpl = M.planes[size_t(mn.j)];
+      if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_vote) continue;
+      if (o.eps_s > 0 && similarityOf(mp.model, int(i), mn.j) < o.eps_s) continue;
+      const double lambda = (mn.rho_minus_t0 - qs[i].rho) / mn.nd;
+      const double var = (qs[i].var_centroid + mpl.var_centroid + floor_o2) / (mn.nd * mn.nd);
+      votes.push_back({lambda, var});
+    }
+  }
+  if (o.use_lines)
+    for (const PreparedLine& ql : query.lines) {
+      const Eigen::Vector3d u = P.R * ql.u, m = P.R * ql.mid + t0;
+      for (const PreparedLine& ml : M.lines) {
+        if (std::abs(u.dot(ml.u)) < cos_vote) continue;
+        const Eigen::Vector3d pd = dir - ml.u * ml.u.dot(dir);
+        const double pd2 = pd.squaredNorm();
+        if (pd2 < sin_cross * sin_cross) continue;
+        const double lambda = pd.dot(ml.mid - m) / pd2;
+        const double var = (ql.cov_mid.trace() + ml.cov_mid.trace()) / 3 + floor_o2;
+        votes.push_back({lambda, var / pd2});
+      }
+    }
+  // Up to two values of the last DoF: the fullest bin and, when the
+  // votes split (a repeated structure along the line), the fullest
+  // bin clear of the first holding at least half its weight.
+  double lambdas[2] = {0, 0};
+  int supports[2] = {0, 0}, n_lambda = 0;
+  if (!votes.empty()) {
+    // Gaussian votes into 2 cm bins over +-4 m (each vote's own sigma).
+    std::fill(bins.begin(), bins.end(), 0.f);
+    for (const auto& v : votes) {
+      const double sigma = std::sqrt(v.sigma2);
+      const int c = int(std::lround((v.lambda + kVoteRange) / kVoteBin));
+      const int half = std::min(int(std::ceil(2.5 * sigma / kVoteBin)), 50);
+      const double inv = 1 / sigma;
+      // exp(-x^2/2) along x_k = x_0 + k dx by two products a bin:
+      // g_{k+1} = g_k r_k, r_{k+1} = r_k exp(-dx^2).
+      const int b0 = std::max(0, c - half), b1 = std::min(kVoteBins - 1, c + half);
+      const double x0 = (b0 * kVoteBin - kVoteRange - v.lambda) * inv, dx = kVoteBin * inv;
+      double g = std::exp(-0.5 * x0 * x0), r = std::exp(-x0 * dx - 0.5 * dx * dx);
+      const double q = std::exp(-dx * dx);
+      for (int b = b0; b <= b1; ++b) {
+        bins[size_t(b)] += float(inv * g);
+        g *= r, r *= q;
+      }
+    }
+    const int best = int(std::max_element(bins.begin(), bins.end()) - bins.begin());
+    int second = -1;
+    const int clear = int(0.15 / kVoteBin);
+    for (int b = 0; b < kVoteBins; ++b)
+      if (std::abs(b - best) > clear && bins[size_t(b)] >= 0.5f * bins[size_t(best)] &&
+          (second < 0 || bins[size_t(b)] > bins[size_t(second)]))
+        second = b;
+    for (int peak : {best, second}) {
+      if (peak < 0) continue;
+      // The weighted mean of the votes within 3 sigma of the peak.
+      const double l0 = peak * kVoteBin - kVoteRange;
+      double sw = 0, sl = 0;
+      int support = 0;
+      for (const auto& v : votes) {
+        const double d = v.lambda - l0;
+        if (d * d > 9 * v.sigma2) continue;
+        sw += 1 / v.sigma2, sl += v.lambda / v.sigma2, ++support;
+      }
+      if (sw <= 0) continue;
+      lambdas[n_lambda] = sl / sw, supports[n_lambda] = support, ++n_lambda;
+    }
+  }
+  if (n_lambda == 0) {
+    // No evidence: centre the two seeds' extents along the line.
+    auto centreAlong = [&](const PreparedSurface& s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+      const Eigen::Vector3d mid = s.c + s.ex * 0.5 * (s.ext[0] + s.ext[1]) + s.ey * 0.5 * (s.ext[2] + s.ext[3]);
+      return dir.dot(R * mid + t);
+    };
+    const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+    lambdas[0] = 0.5 * (centreAlong(ma, I, Eigen::Vector3d::Zero()) - centreAlong(qa, P.R, t0) +
+                        centreAlong(mb, I, Eigen::Vector3d::Zero()) - centreAlong(qb, P.R, t0));
+    n_lambda = 1;
+  }
+  for (int li = 0; li < n_lambda && int(out->size()) < o.max_hypotheses; ++li) {
+    P.t = t0 + lambdas[li] * dir;
+    // A near-duplicate of an earlier hypothesis of this model adds nothing.
+    bool dup = false;
+    auto& mine = poses_of_model[size_t(mp.model)];
+    for (const detail::Pose& e : mine)
+      if ((e.t - P.t).squaredNorm() < 0.05 * 0.05 && (e.R.transpose() * P.R).trace() > kCos3DegTrace) {
+        dup = true;
+        break;
+      }
+    if (dup) continue;
+    if (mine.empty()) models_with_poses.push_back(mp.model);
+    mine.push_back(P);
+    Hypothesis hyp;
+    hyp.model = mp.model;
+    hyp.T_model_query.linear() = P.R;
+    hyp.T_model_query.translation() = P.t;
+    hyp.seed_query[0] = qi, hyp.seed_query[1] = qk;
+    hyp.seed_model[0] = ja, hyp.seed_model[1] = jb;
+    hyp.last_dof_votes = supports[li];
+    hyp.generated_rank = int(out->size());
+    out->push_back(std::move(hyp));
   }
 }
 

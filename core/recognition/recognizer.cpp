@@ -35,6 +35,8 @@ void RecognizerOptions::check() const {
   need(normal_floor_deg >= 0 && offset_floor_m >= 0, "floors must not be negative");
   need(offset_range_m > 0 && line_range_m > 0, "ranges must be positive");
   need(keep_top >= 1 && refine_top >= 0, "keep_top must be at least 1");
+  need(place_margin_nats >= 0 && seed_levels_per_nat >= 0 && seed_levels_per_nat <= 10,
+       "place_margin_nats must not be negative and seed_levels_per_nat must be in [0, 10]");
 }
 
 RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
@@ -59,6 +61,8 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
   o.min_score = p.get("recognition.min_score");
   o.place_radius_m = p.get("recognition.place_radius_m");
   o.place_angle_deg = p.get("recognition.place_angle_deg");
+  o.place_margin_nats = p.get("recognition.place_margin_nats");
+  o.seed_levels_per_nat = p.get("recognition.seed_levels_per_nat");
   o.check();
   return o;
 }
@@ -264,11 +268,56 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
     rep_pose.push_back(T);
     reps.push_back(std::move(h));
   }
+  // The place test of a pose: the nearest image of local model k within the
+  // place radius and angle (-1: none).
+  auto placeDistance = [&](size_t k, const Eigen::Isometry3d& T_map_query) {
+    const LocalModel& m = map_.models[k];
+    const Eigen::Isometry3d T_model_query = m.T_map_model.inverse() * T_map_query;
+    double best_d = -1;
+    for (size_t s = 0; s < std::max<size_t>(m.T_model_source.size(), 1); ++s) {
+      const Eigen::Isometry3d T_src = s < m.T_model_source.size() ? m.T_model_source[s] : Eigen::Isometry3d::Identity();
+      const Eigen::Isometry3d T_src_query = T_src.inverse() * T_model_query;
+      const double d = T_src_query.translation().norm();
+      const double axis = std::acos(std::clamp(T_src_query.linear()(2, 2), -1.0, 1.0)) / kDeg;
+      if (opt_.place_radius_m > 0 && d > opt_.place_radius_m) continue;
+      if (opt_.place_angle_deg > 0 && axis > opt_.place_angle_deg) continue;
+      if (best_d < 0 || d < best_d) best_d = d;
+    }
+    return best_d;
+  };
+  // The place of a pose: its hypothesis's local model when one of its
+  // images passes the place test; else (maps with poses) the local model
+  // with the nearest image that does; -1: none.
+  auto placeOf = [&](const Hypothesis& h) {
+    const Eigen::Isometry3d T = map_.models[size_t(h.model)].T_map_model * h.T_model_query;
+    int place = placeDistance(size_t(h.model), T) >= 0 ? h.model : -1;
+    if (place < 0 && map_.poses_known) {
+      double place_d = 1e30;
+      for (size_t k = 0; k < map_.models.size(); ++k) {
+        const double d = placeDistance(k, T);
+        if (d >= 0 && d < place_d) place_d = d, place = int(k);
+      }
+    }
+    return place;
+  };
+  // The posterior: a pose outside every place has prior weight
+  // exp(-place_margin_nats) against one inside. A query from a mapped place
+  // is inside one, so a better-scoring pose outside (a repeated corridor bay
+  // seen from a model of the next bay, a symmetric room turned round) must
+  // beat the best inside by that margin to be the answer, which then is
+  // "unknown place". Ranked by score + log prior.
+  for (auto& h : reps) {
+    h.in_place = placeOf(h) >= 0;
+    h.log_prior = h.in_place ? 0.0 : -opt_.place_margin_nats;
+  }
+  std::stable_sort(reps.begin(), reps.end(), [](const Hypothesis& a, const Hypothesis& b) {
+    return a.score + a.log_prior > b.score + b.log_prior;
+  });
   if (!reps.empty()) {
-    const double smax = reps.front().score;
+    const double smax = reps.front().score + reps.front().log_prior;
     double z = 0;
-    for (const auto& h : reps) z += std::exp(h.score - smax);
-    for (auto& h : reps) h.posterior = std::exp(h.score - smax) / z;
+    for (const auto& h : reps) z += std::exp(h.score + h.log_prior - smax);
+    for (auto& h : reps) h.posterior = std::exp(h.score + h.log_prior - smax) / z;
   }
   if (int(reps.size()) > opt_.keep_top) reps.resize(size_t(opt_.keep_top));
   // Indices of the prepared (unflagged) features back to the local models' own.
@@ -286,32 +335,7 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
     res.T_map_query = map_.models[size_t(best.model)].T_map_model * best.T_model_query;
     res.score = best.score;
     res.posterior = best.posterior;
-    // The place: the best hypothesis's local model when one of its images
-    // is within the place radius and angle of the pose; else (maps with
-    // poses) the local model with the nearest such image.
-    auto placeDistance = [&](size_t k) {
-      const LocalModel& m = map_.models[k];
-      const Eigen::Isometry3d T_model_query = m.T_map_model.inverse() * res.T_map_query;
-      double best_d = -1;
-      for (size_t s = 0; s < std::max<size_t>(m.T_model_source.size(), 1); ++s) {
-        const Eigen::Isometry3d T_src = s < m.T_model_source.size() ? m.T_model_source[s] : Eigen::Isometry3d::Identity();
-        const Eigen::Isometry3d T_src_query = T_src.inverse() * T_model_query;
-        const double d = T_src_query.translation().norm();
-        const double axis = std::acos(std::clamp(T_src_query.linear()(2, 2), -1.0, 1.0)) / kDeg;
-        if (opt_.place_radius_m > 0 && d > opt_.place_radius_m) continue;
-        if (opt_.place_angle_deg > 0 && axis > opt_.place_angle_deg) continue;
-        if (best_d < 0 || d < best_d) best_d = d;
-      }
-      return best_d;
-    };
-    int place = placeDistance(size_t(best.model)) >= 0 ? best.model : -1;
-    if (place < 0 && map_.poses_known) {
-      double place_d = 1e30;
-      for (size_t k = 0; k < map_.models.size(); ++k) {
-        const double d = placeDistance(k);
-        if (d >= 0 && d < place_d) place_d = d, place = int(k);
-      }
-    }
+    const int place = placeOf(best);
     if (best.score < opt_.min_score) {
       why << "unknown place: best score " << best.score << " nats is below recognition.min_score = "
           << opt_.min_score;

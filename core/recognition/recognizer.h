@@ -47,6 +47,9 @@ struct RecognizerOptions {
   // most max_hypotheses (the cost stays bounded as the map grows).
   int hypotheses_per_model = 40;
   int max_hypotheses = 1500;
+  // Seed order: a seed pair waits this many rank levels per nat its two
+  // correspondences' appearance terms fall short of the best (0: rank only).
+  double seed_levels_per_nat = 1;
   double normal_floor_deg = 1.5;   // added to every normal sigma (segmentation differs between views)
   double offset_floor_m = 0.02;    // added to every offset sigma
   double offset_range_m = 2.0;     // an unmatched surface's offset: uniform over this
@@ -86,6 +89,10 @@ struct RecognizerOptions {
   double min_score = 30;           // unknown place below this (nats)
   double place_radius_m = 0.5;     // 0: off
   double place_angle_deg = 30;     // 0: off
+  // Prior of a pose outside every local model's place (the radius and angle
+  // above): exp(-place_margin_nats) against one inside (ranking and
+  // posterior; see localize()). 0: the best score wins wherever it is.
+  double place_margin_nats = 20;
   void check() const;              // throws std::invalid_argument
 };
 

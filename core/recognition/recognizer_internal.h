@@ -139,6 +139,15 @@ struct Recognizer::Impl {
   float similarityOf(int model, int qi, int mj);
   // Generation (generation.cpp): fills `out` with unscored hypotheses.
   void generate(const RecognizerOptions& o, std::vector<Hypothesis>* out, RecognitionResult* stats);
+  void seedHypotheses(const RecognizerOptions& o, int qi, int qk, const detail::SeedPair& mp, int ja, int jb,
+                      std::vector<Hypothesis>* out);
+  // generate(): seed combinations put off to a later rank level by their appearance.
+  struct DeferredSeed {
+    int qi, qk;
+    const detail::SeedPair* mp;
+    int ja, jb;
+  };
+  std::vector<std::vector<DeferredSeed>> deferred;
   // Scoring (scoring.cpp).
   // full: lines and the free-space test too (else the surfaces only: the
   // cheap first pass over every hypothesis).

@@ -193,20 +193,33 @@ void Recognizer::Impl::seedHypotheses(const RecognizerOptions& o, int qi, int qk
     if (std::abs(nd) < sin_cross) continue;
     model_nd.push_back({int(j), nd, mpl.rho - (mpl.nx * t0.x() + mpl.ny * t0.y() + mpl.nz * t0.z())});
   }
+  // Each query feature is one observation that matches one model feature at
+  // most, so its votes share one unit of weight: a line that runs parallel
+  // to five model lines (a room has three line directions) casts five votes
+  // of 1/5, not five full ones that outvote the few surfaces that do
+  // correspond (synthetic "both" 86.3 -> 89.1 %).
+  auto shareOneUnit = [&](size_t first) {
+    if (votes.size() <= first + 1) return;
+    const double w = 1.0 / double(votes.size() - first);
+    for (size_t k = first; k < votes.size(); ++k) votes[k].weight = w;
+  };
   for (size_t i = 0; i < qs.size() && !model_nd.empty(); ++i) {
     const Eigen::Vector3d nq = P.R * qs[i].n;
+    const size_t first = votes.size();
     for (const auto& mn : model_nd) {
       const auto& mpl = M.planes[size_t(mn.j)];
       if (nq.x() * mpl.nx + nq.y() * mpl.ny + nq.z() * mpl.nz < cos_vote) continue;
       if (o.eps_s > 0 && similarityOf(mp.model, int(i), mn.j) < o.eps_s) continue;
       const double lambda = (mn.rho_minus_t0 - qs[i].rho) / mn.nd;
       const double var = (qs[i].var_centroid + mpl.var_centroid + floor_o2) / (mn.nd * mn.nd);
-      votes.push_back({lambda, var});
+      votes.push_back({lambda, var, 1.0});
     }
+    shareOneUnit(first);
   }
   if (o.use_lines)
     for (const PreparedLine& ql : query.lines) {
       const Eigen::Vector3d u = P.R * ql.u, m = P.R * ql.mid + t0;
+      const size_t first = votes.size();
       for (const PreparedLine& ml : M.lines) {
         if (std::abs(u.dot(ml.u)) < cos_vote) continue;
         const Eigen::Vector3d pd = dir - ml.u * ml.u.dot(dir);
@@ -214,8 +227,9 @@ void Recognizer::Impl::seedHypotheses(const RecognizerOptions& o, int qi, int qk
         if (pd2 < sin_cross * sin_cross) continue;
         const double lambda = pd.dot(ml.mid - m) / pd2;
         const double var = (ql.cov_mid.trace() + ml.cov_mid.trace()) / 3 + floor_o2;
-        votes.push_back({lambda, var / pd2});
+        votes.push_back({lambda, var / pd2, 1.0});
       }
+      shareOneUnit(first);
     }
   // Up to two values of the last DoF: the fullest bin and, when the
   // votes split (a repeated structure along the line), the fullest
@@ -237,7 +251,7 @@ void Recognizer::Impl::seedHypotheses(const RecognizerOptions& o, int qi, int qk
       double g = std::exp(-0.5 * x0 * x0), r = std::exp(-x0 * dx - 0.5 * dx * dx);
       const double q = std::exp(-dx * dx);
       for (int b = b0; b <= b1; ++b) {
-        bins[size_t(b)] += float(inv * g);
+        bins[size_t(b)] += float(v.weight * inv * g);
         g *= r, r *= q;
       }
     }

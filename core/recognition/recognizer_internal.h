@@ -105,6 +105,7 @@ struct Recognizer::Impl {
   std::vector<int> similarity_touched;
   struct Vote {
     double lambda, sigma2;
+    double weight = 1;  // a query feature's votes share one unit
   };
   std::vector<Vote> votes;
   std::vector<float> bins;  // the last DoF's vote accumulator

@@ -601,6 +601,46 @@ TEST(SynthRecognition, UnknownPlacesAreRejected) {
   }
 }
 
+// The place prior: a pose outside every local model's place enters the
+// ranking with log prior -place_margin_nats. With margin 0 the ranking is by
+// score alone; with a margin no score gap can bridge, the answer is inside
+// a place whenever any ranked hypothesis is; the hypotheses themselves (and
+// their scores) do not depend on the margin.
+TEST(SynthRecognition, APoseOutsideEveryPlaceNeedsTheMarginToWin) {
+  const SynthBench& b = bench();
+  FrameProcessor proc(b.map_rec->calibration(), b.processing);
+  RecognizerOptions by_score, strict;
+  by_score.place_margin_nats = 0;
+  strict.place_margin_nats = 1e6;
+  Recognizer rec_score(b.map, by_score), rec_strict(b.map, strict);
+  int outside_first = 0, moved = 0;
+  for (const Query& q : b.queries) {
+    if (q.subset != "unchanged" && q.subset != "unknown" && q.subset != "both") continue;
+    const Frame f = b.rec(q).load(size_t(q.frame));
+    const LocalModel query = proc.process(f);
+    const RecognitionResult a = rec_score.localize(query), c = rec_strict.localize(query);
+    checkInvariants(a, b.map, query, by_score, "margin 0 " + q.subset + " " + f.info.name);
+    checkInvariants(c, b.map, query, strict, "strict " + q.subset + " " + f.info.name);
+    for (size_t k = 1; k < a.ranked.size(); ++k) EXPECT_GE(a.ranked[k - 1].score, a.ranked[k].score);
+    ASSERT_EQ(a.generated, c.generated);
+    bool any_inside = false;
+    for (const Hypothesis& h : c.ranked) any_inside = any_inside || h.in_place;
+    if (!c.ranked.empty()) {
+      EXPECT_EQ(c.ranked.front().in_place, any_inside) << q.subset << " " << q.frame;
+      if (any_inside) {
+        EXPECT_EQ(c.known, c.score >= strict.min_score) << q.subset << " " << q.frame << ": " << c.decision;
+      }
+    }
+    if (!a.ranked.empty() && !a.ranked.front().in_place) {
+      ++outside_first;
+      EXPECT_FALSE(a.known) << a.decision;
+      moved += any_inside;
+    }
+  }
+  std::printf("[          ] %d answers outside every place by score alone, %d of them inside one with the prior\n",
+              outside_first, moved);
+}
+
 // Features the operator flagged as ignored (a person, a moved chair) take no
 // part: no match, seed or free-space contradiction refers to them, the
 // indices reported are the local model's own, and a local model with every

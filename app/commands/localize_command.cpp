@@ -127,6 +127,8 @@ void runLocalize(const LocalizeArgs& a) {
                             {"model_name", map.models[size_t(h.model)].name},
                             {"score", h.score},
                             {"posterior", h.posterior},
+                            {"in_place", h.in_place},
+                            {"log_prior", h.log_prior},
                             {"T_model_query", poseJson(h.T_model_query)},
                             {"seed_query_surfaces", {h.seed_query[0], h.seed_query[1]}},
                             {"seed_model_surfaces", {h.seed_model[0], h.seed_model[1]}},
@@ -146,12 +148,14 @@ void runLocalize(const LocalizeArgs& a) {
       if (!r.ranked.empty())
         std::printf("  T_map_query: t = (%.3f, %.3f, %.3f) m, q (w x y z) = (%.4f, %.4f, %.4f, %.4f)\n", t.x(),
                     t.y(), t.z(), qt.w(), qt.x(), qt.y(), qt.z());
-      std::printf("  %-4s %-22s %9s %9s %8s %6s %8s\n", "rank", "local model", "score", "posterior", "surfaces",
-                  "lines", "|t| (m)");
+      std::printf("  %-4s %-22s %9s %9s %8s %6s %8s %6s\n", "rank", "local model", "score", "posterior", "surfaces",
+                  "lines", "|t| (m)", "place");
       for (size_t k = 0; k < r.ranked.size() && int(k) < a.top; ++k) {
         const auto& h = r.ranked[k];
-        std::printf("  %-4zu %-22s %9.1f %9.4f %8zu %6zu %8.3f\n", k + 1, map.models[size_t(h.model)].name.c_str(),
-                    h.score, h.posterior, h.surfaces.size(), h.lines.size(), h.T_model_query.translation().norm());
+        // place: the pose is inside some local model's place ("out": its prior is exp(-place_margin_nats)).
+        std::printf("  %-4zu %-22s %9.1f %9.4f %8zu %6zu %8.3f %6s\n", k + 1, map.models[size_t(h.model)].name.c_str(),
+                    h.score, h.posterior, h.surfaces.size(), h.lines.size(), h.T_model_query.translation().norm(),
+                    h.in_place ? "in" : "out");
       }
       std::printf("  %d hypotheses (%d pruned by descriptor, %d absorbed); processing %.1f ms, localisation %.1f ms\n",
                   r.generated, r.pruned_by_descriptor, r.absorbed, pt.total(), r.times.total_ms);

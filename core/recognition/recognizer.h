@@ -6,13 +6,16 @@
 // normals (within 3 sigma + a floor) and descriptors similar enough
 // (h >= eps_s). Candidates are taken in order of the sum of the four
 // surfaces' ranks over the whole map (the most informative first; each
-// combination once), until `max_hypotheses`. Two correspondences fix the
+// combination once), each put off by `seed_levels_per_nat` rank levels per
+// nat its two correspondences' appearance terms fall short of the best,
+// until `max_hypotheses`. Two correspondences fix the
 // rotation (weighted Kabsch on the normals and their cross product) and the
 // translation across the line of intersection of the two planes; the last
 // DoF, along that line, comes from 1-D evidence accumulation: every other
 // surface pair whose normals agree under the rotation and that is not
-// parallel to the line votes for an offset, every line pair too, and the
-// densest vote (Gaussian kernels of each vote's sigma) wins.
+// parallel to the line votes for an offset, every line pair too (each query
+// feature's votes sharing one unit of weight), and the densest vote
+// (Gaussian kernels of each vote's sigma) wins.
 //
 // Evaluation (the seed's independent surface model, extended to offsets and
 // lines in the same form): for each query feature, the best one-to-one model
@@ -21,9 +24,10 @@
 // and its offset at the centroid (unmatched: uniform over offset_range_m),
 // gated at chi-square 99 % and by an in-plane overlap test; lines likewise
 // for direction and perpendicular position. The score is the sum,
-// log p(Z|H) up to a constant, and P(H|Z) = exp(score) / sum over all
+// log p(Z|H) up to a constant, and P(H|Z) = exp(score) prior / sum over all
 // hypotheses of all local models (near-duplicates across models absorbed
-// into the better one). The best `refine_top` are refined by weighted least
+// into the better one); the prior is exp(-place_margin_nats) for a pose
+// outside every local model's place, 1 inside. The best `refine_top` are refined by weighted least
 // squares over their matches, re-matched and re-scored.
 //
 // Decision: "unknown place" when the best score is below min_score (nats),

@@ -271,6 +271,14 @@ void LocalisePanel::drawRanked(StudioLocalize& loc) {
     if (int(i) == loc.selectedIndex() && scroll_to_selected) ImGui::SetScrollHereY(0.5f);
     ImGui::TableSetColumnIndex(1);
     ImGui::TextUnformatted(modelLabel(map, h.model).c_str());
+    if (!h.in_place) {
+      // Outside every local model's place: the prior held it back (and as
+      // the best it would be "unknown place").
+      ImGui::SameLine();
+      ImGui::TextColored(dimTextColor(), "(outside)");
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("The pose is outside every local model's place: prior %.0f nats", h.log_prior);
+    }
     ImGui::TableSetColumnIndex(2);
     ImGui::Text("%.1f", h.score);
     ImGui::TableSetColumnIndex(3);

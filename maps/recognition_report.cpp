@@ -69,6 +69,28 @@ std::string recognitionTable(const eval::RecognitionDataset& d, double th) {
   s << "| Σ | ";
   if (synthetic) s << " | | ";
   s << all_n << " | " << all_c << " | " << fmt("%.1f", all_n ? 100.0 * all_c / all_n : 0) << " | | | | | |\n\n";
+  // Why positives failed, from truth_score (the right local model's score at
+  // the true pose): the debugger's first question.
+  bool any_failure = false;
+  std::ostringstream f;
+  f << "Positive queries not correct at the operating threshold, by cause (truth = the nearest right local model's "
+       "score at the ground-truth pose, `truth_score` in the CSV):\n\n"
+    << "| subset | failures | right pose, not accepted | never generated (truth scores higher) | outscored (a wrong "
+       "pose scores higher than the truth) |\n|---|---|---|---|---|\n";
+  for (const std::string& sub : d.subsets) {
+    size_t n = 0, right = 0, missed = 0, outscored = 0;
+    for (const auto& q : d.queries) {
+      if (q.subset != sub || !q.positive || q.correctAt(th)) continue;
+      ++n;
+      if (q.pose_ok) ++right;
+      else if (!std::isnan(q.truth_score) && q.truth_score > q.score) ++missed;
+      else ++outscored;
+    }
+    if (n == 0) continue;
+    any_failure = true;
+    f << "| " << sub << " | " << n << " | " << right << " | " << missed << " | " << outscored << " |\n";
+  }
+  if (any_failure) s << f.str() << "\n";
   // Stage times.
   std::vector<double> bp, pl, li, de, ge, ev, re;
   for (const auto& q : d.queries) {

@@ -99,6 +99,7 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
   // correspondences are right, so the budget goes to likely seeds first.
   // (eps_s, a threshold, prunes only the hopeless: a lighting change lowers
   // true pairs' h, which then come later instead of never.)
+  const bool use_appearance = o.eps_s > 0 || (o.seed_levels_per_nat > 0 && o.descriptor_weight > 0);
   const double best_llr = 3 * o.descriptor_weight;
   const int max_defer = int(std::ceil(2 * 5 * o.descriptor_weight * o.seed_levels_per_nat)) + 1;
   for (auto& d : deferred) d.clear();
@@ -140,13 +141,16 @@ void Recognizer::Impl::generate(const RecognizerOptions& opt, std::vector<Hypoth
             if (gravity && (std::abs(qa.n.dot(query_gravity) - ma.n.dot(M.gravity)) > sin_gravity ||
                             std::abs(qb.n.dot(query_gravity) - mb.n.dot(M.gravity)) > sin_gravity))
               continue;
-            const float ha = similarityOf(mp.model, qp.i, ja), hb = similarityOf(mp.model, qp.k, jb);
-            if (o.eps_s > 0 && (ha < o.eps_s || hb < o.eps_s)) {
-              ++stats->pruned_by_descriptor;
-              continue;
+            int defer = 0;
+            if (use_appearance) {
+              const float ha = similarityOf(mp.model, qp.i, ja), hb = similarityOf(mp.model, qp.k, jb);
+              if (o.eps_s > 0 && (ha < o.eps_s || hb < o.eps_s)) {
+                ++stats->pruned_by_descriptor;
+                continue;
+              }
+              const double shortfall = 2 * best_llr - descriptorLlr(o, ha) - descriptorLlr(o, hb);
+              defer = std::clamp(int(std::lround(o.seed_levels_per_nat * shortfall)), 0, max_defer);
             }
-            const double shortfall = 2 * best_llr - descriptorLlr(o, ha) - descriptorLlr(o, hb);
-            const int defer = std::clamp(int(std::lround(o.seed_levels_per_nat * shortfall)), 0, max_defer);
             if (defer > 0) {
               deferred[size_t(r + defer)].push_back({qp.i, qp.k, &mp, ja, jb});
               continue;

@@ -121,9 +121,16 @@ Recognizer::Recognizer(const Map& map, const RecognizerOptions& options)
   opt_.check();
   if (map.models.empty()) throw InputError(map.source, "the map has no local models");
   impl_->models.reserve(map.models.size());
-  for (const auto& m : map.models) {
+  impl_->T_source_map.resize(map.models.size());
+  for (size_t k = 0; k < map.models.size(); ++k) {
+    const LocalModel& m = map.models[k];
     impl_->models.push_back(detail::prepareModel(m));
     impl_->models.back().gravity = m.gravity;
+    // The place test's frames, once: every image of the model (its own frame without any).
+    const Eigen::Isometry3d T_model_map = m.T_map_model.inverse();
+    if (m.T_model_source.empty()) impl_->T_source_map[k].push_back(T_model_map);
+    for (const auto& T_model_source : m.T_model_source)
+      impl_->T_source_map[k].push_back(T_model_source.inverse() * T_model_map);
   }
   if (map.poses_known && opt_.neighbour_radius_m > 0) impl_->addNeighbours(map, opt_.neighbour_radius_m);
   impl_->similarity.resize(map.models.size());
@@ -271,12 +278,9 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
   // The place test of a pose: the nearest image of local model k within the
   // place radius and angle (-1: none).
   auto placeDistance = [&](size_t k, const Eigen::Isometry3d& T_map_query) {
-    const LocalModel& m = map_.models[k];
-    const Eigen::Isometry3d T_model_query = m.T_map_model.inverse() * T_map_query;
     double best_d = -1;
-    for (size_t s = 0; s < std::max<size_t>(m.T_model_source.size(), 1); ++s) {
-      const Eigen::Isometry3d T_src = s < m.T_model_source.size() ? m.T_model_source[s] : Eigen::Isometry3d::Identity();
-      const Eigen::Isometry3d T_src_query = T_src.inverse() * T_model_query;
+    for (const Eigen::Isometry3d& T_source_map : I.T_source_map[k]) {
+      const Eigen::Isometry3d T_src_query = T_source_map * T_map_query;
       const double d = T_src_query.translation().norm();
       const double axis = std::acos(std::clamp(T_src_query.linear()(2, 2), -1.0, 1.0)) / kDeg;
       if (opt_.place_radius_m > 0 && d > opt_.place_radius_m) continue;

@@ -95,6 +95,8 @@ struct Recognizer::Impl {
   void addNeighbours(const Map& map, double radius_m);
   // Seed pairs of every model, grouped by rank sum a + b, each group sorted by angle.
   std::vector<std::vector<detail::SeedPair>> pairs_by_rank;
+  // Per local model, T_source_map of each of its images (the place test).
+  std::vector<std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>> T_source_map;
   // Scratch per query.
   detail::PreparedModel query;
   const DepthThumbnail* query_depth = nullptr;

@@ -235,11 +235,11 @@ void Recognizer::Impl::seedHypotheses(const RecognizerOptions& o, int qi, int qk
       }
       shareOneUnit(first);
     }
-  // Up to two values of the last DoF: the fullest bin and, when the
-  // votes split (a repeated structure along the line), the fullest
-  // bin clear of the first holding at least half its weight.
-  double lambdas[2] = {0, 0};
-  int supports[2] = {0, 0}, n_lambda = 0;
+  // Up to three values of the last DoF: the fullest bin; when the votes
+  // split (a repeated structure along the line), the fullest bin clear of
+  // the first holding at least half its weight; and the centred extents (below).
+  double lambdas[3] = {0, 0, 0};
+  int supports[3] = {0, 0, 0}, n_lambda = 0;
   if (!votes.empty()) {
     // Gaussian votes into 2 cm bins over +-4 m (each vote's own sigma).
     std::fill(bins.begin(), bins.end(), 0.f);
@@ -281,16 +281,23 @@ void Recognizer::Impl::seedHypotheses(const RecognizerOptions& o, int qi, int qk
       lambdas[n_lambda] = sl / sw, supports[n_lambda] = support, ++n_lambda;
     }
   }
-  if (n_lambda == 0) {
-    // No evidence: centre the two seeds' extents along the line.
+  // A third value: the seeds' extents centred along the line. It is the
+  // only evidence when the features that do correspond are all parallel to
+  // the line (walls and floor seen along a corridor) while the lines of a
+  // repeated structure agree on a wrong value: in one synthetic query 104
+  // line votes (one vertical edge in five pieces, each a unit) and none
+  // within 0.1 m of the truth. Added unless a vote peak is within 0.15 m.
+  {
     auto centreAlong = [&](const PreparedSurface& s, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
       const Eigen::Vector3d mid = s.c + s.ex * 0.5 * (s.ext[0] + s.ext[1]) + s.ey * 0.5 * (s.ext[2] + s.ext[3]);
       return dir.dot(R * mid + t);
     };
     const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-    lambdas[0] = 0.5 * (centreAlong(ma, I, Eigen::Vector3d::Zero()) - centreAlong(qa, P.R, t0) +
-                        centreAlong(mb, I, Eigen::Vector3d::Zero()) - centreAlong(qb, P.R, t0));
-    n_lambda = 1;
+    const double centred = 0.5 * (centreAlong(ma, I, Eigen::Vector3d::Zero()) - centreAlong(qa, P.R, t0) +
+                                  centreAlong(mb, I, Eigen::Vector3d::Zero()) - centreAlong(qb, P.R, t0));
+    bool clear = true;
+    for (int li = 0; li < n_lambda; ++li) clear = clear && std::abs(lambdas[li] - centred) >= 0.15;
+    if (clear) lambdas[n_lambda] = centred, supports[n_lambda] = 0, ++n_lambda;
   }
   for (int li = 0; li < n_lambda && int(out->size()) < o.max_hypotheses; ++li) {
     P.t = t0 + lambdas[li] * dir;

@@ -129,6 +129,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "A local model stands for poses within this distance of one of its images (0 = any)"},
       {"recognition.place_angle_deg", 30, 0, 180, false,
        "... and optical axes within this angle of that image's (0 = any)"},
+      {"recognition.place_slack_m", 0.02, 0, 1, false,
+       "The place test allows the pose estimate's error: a pose this far beyond place_radius_m still counts as inside"},
       {"recognition.place_margin_nats", 20, 0, 1000, false,
        "A pose outside every place must score this much more than the best inside to be the answer (unknown place)"},
   };

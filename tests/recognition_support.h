@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "core/recognition/local_model.h"
 #include "core/recognition/recognizer.h"
@@ -51,6 +53,25 @@ inline ModelSurface makeSurface(const Eigen::Vector3d& n_in, const Eigen::Vector
   return s;
 }
 
+// The place test, written out independently of the recogniser: the pose lies
+// within place_radius_m + place_slack_m and place_angle_deg (optical axes) of
+// one of local model k's images (its own frame when it records none).
+inline bool insidePlaceOf(const Map& map, size_t k, const Eigen::Isometry3d& T_map_query, const RecognizerOptions& o) {
+  const LocalModel& m = map.models[k];
+  std::vector<Eigen::Isometry3d> T_map_sources;
+  if (m.T_model_source.empty()) T_map_sources.push_back(m.T_map_model);
+  for (const auto& T_model_source : m.T_model_source) T_map_sources.push_back(m.T_map_model * T_model_source);
+  for (const Eigen::Isometry3d& T_map_source : T_map_sources) {
+    const Eigen::Vector3d d = T_map_query.translation() - T_map_source.translation();
+    const Eigen::Vector3d z_source = T_map_source.linear().col(2), z_query = T_map_query.linear().col(2);
+    const double axis_deg = std::acos(std::clamp(z_source.dot(z_query), -1.0, 1.0)) * 180 / M_PI;
+    if ((o.place_radius_m <= 0 || d.norm() <= o.place_radius_m + o.place_slack_m) &&
+        (o.place_angle_deg <= 0 || axis_deg <= o.place_angle_deg))
+      return true;
+  }
+  return false;
+}
+
 // What every RecognitionResult promises.
 inline void checkInvariants(const RecognitionResult& r, const Map& map, const LocalModel& query,
                             const RecognizerOptions& o, const std::string& what) {
@@ -64,6 +85,12 @@ inline void checkInvariants(const RecognitionResult& r, const Map& map, const Lo
       EXPECT_GE(r.ranked[k - 1].score + r.ranked[k - 1].log_prior, h.score + h.log_prior)
           << "ranked by score + log prior, rank " << k;
     }
+    // The place test: the hypothesis's own local model, or any when the map has poses.
+    const Eigen::Isometry3d T_map_query = map.models[size_t(h.model)].T_map_model * h.T_model_query;
+    bool inside = insidePlaceOf(map, size_t(h.model), T_map_query, o);
+    for (size_t j = 0; j < map.models.size() && map.poses_known && !inside; ++j)
+      inside = insidePlaceOf(map, j, T_map_query, o);
+    EXPECT_EQ(h.in_place, inside) << "place test, rank " << k;
     // The prior: 0 inside a place, -place_margin_nats outside.
     EXPECT_EQ(h.log_prior, h.in_place ? 0.0 : -o.place_margin_nats);
     if (k == 0 && !h.in_place) {
@@ -111,6 +138,7 @@ inline void checkInvariants(const RecognitionResult& r, const Map& map, const Lo
     EXPECT_GE(r.model, 0);
     EXPECT_GE(r.score, o.min_score);
     EXPECT_TRUE(r.T_map_query.isApprox(map.models[size_t(r.model)].T_map_model * r.T_model_query, 1e-9));
+    EXPECT_TRUE(insidePlaceOf(map, size_t(r.model), r.T_map_query, o)) << "the answer's local model holds its pose";
   }
 }
 

@@ -42,7 +42,7 @@ struct Hypothesis {
   double score = 0;        // sum of the matches' LLRs = log p(Z|H) - log p(Z|nothing matched)
   double posterior = 0;    // P(H|Z), normalised over all representatives of all local models
   // The place test: the pose lies within some local model's place
-  // (recognition.place_radius_m / place_angle_deg); outside, the prior
+  // (recognition.place_radius_m + place_slack_m / place_angle_deg); outside, the prior
   // log_prior = -recognition.place_margin_nats enters the posterior.
   bool in_place = true;
   double log_prior = 0;

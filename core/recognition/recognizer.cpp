@@ -35,6 +35,7 @@ void RecognizerOptions::check() const {
   need(normal_floor_deg >= 0 && offset_floor_m >= 0, "floors must not be negative");
   need(offset_range_m > 0 && line_range_m > 0, "ranges must be positive");
   need(keep_top >= 1 && refine_top >= 0, "keep_top must be at least 1");
+  need(place_slack_m >= 0 && place_slack_m <= 1, "place_slack_m must be in [0, 1]");
   need(place_margin_nats >= 0 && seed_levels_per_nat >= 0 && seed_levels_per_nat <= 10,
        "place_margin_nats must not be negative and seed_levels_per_nat must be in [0, 10]");
 }
@@ -61,6 +62,7 @@ RecognizerOptions recognizerOptionsFromParams(const ParamSet& p) {
   o.min_score = p.get("recognition.min_score");
   o.place_radius_m = p.get("recognition.place_radius_m");
   o.place_angle_deg = p.get("recognition.place_angle_deg");
+  o.place_slack_m = p.get("recognition.place_slack_m");
   o.place_margin_nats = p.get("recognition.place_margin_nats");
   o.seed_levels_per_nat = p.get("recognition.seed_levels_per_nat");
   o.check();
@@ -275,31 +277,38 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
     rep_pose.push_back(T);
     reps.push_back(std::move(h));
   }
-  // The place test of a pose: the nearest image of local model k within the
-  // place radius and angle (-1: none).
-  auto placeDistance = [&](size_t k, const Eigen::Isometry3d& T_map_query) {
-    double best_d = -1;
+  // The place test of a pose against local model k: how far inside the
+  // place of its nearest image the pose lies, max(d / radius, axis / angle)
+  // (below 1: inside; up to 1 + slack / radius: inside within the estimate's
+  // error), -1 when outside every image's place.
+  const double slack_m = opt_.place_radius_m > 0 ? opt_.place_slack_m : 0;
+  auto placeDepth = [&](size_t k, const Eigen::Isometry3d& T_map_query) {
+    double best = -1;
     for (const Eigen::Isometry3d& T_source_map : I.T_source_map[k]) {
       const Eigen::Isometry3d T_src_query = T_source_map * T_map_query;
       const double d = T_src_query.translation().norm();
       const double axis = std::acos(std::clamp(T_src_query.linear()(2, 2), -1.0, 1.0)) / kDeg;
-      if (opt_.place_radius_m > 0 && d > opt_.place_radius_m) continue;
+      if (opt_.place_radius_m > 0 && d > opt_.place_radius_m + slack_m) continue;
       if (opt_.place_angle_deg > 0 && axis > opt_.place_angle_deg) continue;
-      if (best_d < 0 || d < best_d) best_d = d;
+      const double depth = std::max(opt_.place_radius_m > 0 ? d / opt_.place_radius_m : 0.0,
+                                    opt_.place_angle_deg > 0 ? axis / opt_.place_angle_deg : 0.0);
+      if (best < 0 || depth < best) best = depth;
     }
-    return best_d;
+    return best;
   };
-  // The place of a pose: its hypothesis's local model when one of its
-  // images passes the place test; else (maps with poses) the local model
-  // with the nearest image that does; -1: none.
+  // The place of a pose: its hypothesis's local model when the pose is
+  // inside that model's place (not only within the slack); else (maps with
+  // poses) the local model whose place it lies deepest inside: a pose in
+  // the slack of one place and inside another belongs to the other; -1: none.
   auto placeOf = [&](const Hypothesis& h) {
     const Eigen::Isometry3d T = map_.models[size_t(h.model)].T_map_model * h.T_model_query;
-    int place = placeDistance(size_t(h.model), T) >= 0 ? h.model : -1;
-    if (place < 0 && map_.poses_known) {
-      double place_d = 1e30;
+    const double own = placeDepth(size_t(h.model), T);
+    int place = own >= 0 ? h.model : -1;
+    if ((own < 0 || own > 1) && map_.poses_known) {
+      double place_depth = own >= 0 ? own : 1e30;
       for (size_t k = 0; k < map_.models.size(); ++k) {
-        const double d = placeDistance(k, T);
-        if (d >= 0 && d < place_d) place_d = d, place = int(k);
+        const double depth = placeDepth(k, T);
+        if (depth >= 0 && depth < place_depth) place_depth = depth, place = int(k);
       }
     }
     return place;
@@ -345,7 +354,7 @@ RecognitionResult Recognizer::localize(const LocalModel& query) {
           << opt_.min_score;
     } else if (place < 0) {
       why << "unknown place: the best pose is outside every local model's place (farther than "
-          << opt_.place_radius_m << " m or turned more than " << opt_.place_angle_deg << " deg from all images)";
+          << opt_.place_radius_m + slack_m << " m or turned more than " << opt_.place_angle_deg << " deg from all images)";
     } else {
       res.known = true;
       if (place != best.model) {

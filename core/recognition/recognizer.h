@@ -93,6 +93,10 @@ struct RecognizerOptions {
   double min_score = 30;           // unknown place below this (nats)
   double place_radius_m = 0.5;     // 0: off
   double place_angle_deg = 30;     // 0: off
+  // The place test allows the pose estimate's own error: a pose estimated
+  // this much beyond place_radius_m still counts as inside (about twice the
+  // median translation error, 0.5-1 cm).
+  double place_slack_m = 0.02;
   // Prior of a pose outside every local model's place (the radius and angle
   // above): exp(-place_margin_nats) against one inside (ranking and
   // posterior; see localize()). 0: the best score wins wherever it is.

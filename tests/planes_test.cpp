@@ -60,7 +60,9 @@ TEST(DepthNoise, SigmaGrowsWithDepthSquaredAndCovarianceIsConsistent) {
 
 // Scores a segmentation against the ground truth of 13 synthetic places
 // (prints the figures) and checks the bounds.
-void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_recall, double min_recall_near) {
+// mean_nees: the mean NEES of (s1, s2, rho).
+void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_recall, double min_recall_near,
+                             double* mean_nees = nullptr) {
   const World& w = world();
   SensorModel s;  // 640 x 480, full noise
   const RgbdCalibration calib = calibrationOf(s);
@@ -254,6 +256,18 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
                     normal_err_deg.back(), std::sqrt(p.cov_s1_s2_rho.topLeftCorner<2, 2>().trace() / 2) * 180 / M_PI,
                     1e3 * e(2), 1e3 * std::sqrt(p.cov_s1_s2_rho(2, 2)),
                     w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str(), place, gp.surface);
+      if (std::getenv("FACET_PLANES_NEES") && nees.back() > 20)
+        for (auto& [g2, row2] : overlap) {
+          if (g2 == gp.surface || row2[size_t(best)] < 20) continue;
+          const VisiblePlane& o = gt_plane[g2];
+          std::printf("    shares it with surface %d (%s, %d px): normals %.2f deg apart, offsets %.1f mm\n", g2,
+                      w.scene.object_names[size_t(w.scene.surfaces[size_t(g2)].object)].c_str(), row2[size_t(best)],
+                      std::acos(std::clamp(double(o.normal_camera.dot(gp.normal_camera)), -1.0, 1.0)) * 180 / M_PI,
+                      1e3 * std::abs(o.offset_m - gp.offset_m));
+          int segs_of_g2 = 0;
+          for (int l = 0; l < S; ++l) segs_of_g2 += row2[size_t(l)] >= 0.5 * gt_valid[g2];
+          std::printf("      (%d valid px; a segment holds half of it: %s)\n", gt_valid[g2], segs_of_g2 ? "yes" : "no");
+        }
       nees_normal.push_back(e.head<2>().dot(p.cov_s1_s2_rho.topLeftCorner<2, 2>().inverse() * e.head<2>()));
       nees_rho.push_back(e(2) * e(2) / p.cov_s1_s2_rho(2, 2));
     }
@@ -292,10 +306,10 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: the body of the distribution is calibrated (median NEES
-  // 2.34 for an ideal 2.37; mean of the best 90 % 3.0); the mean over all
-  // is not (10.3; 11.6 before the step split took door frames out of their
-  // walls, 22.7 before border cells entered the sandwich and the
-  // cell-level Huber refit): the tail is
+  // 2.26 for an ideal 2.37; mean of the best 90 % 2.9); the mean over all
+  // is not (9.4; 10.3 before the sandwich's CR3 correction, 11.6 before the
+  // step split took door frames out of their walls, 22.7 before border
+  // cells entered the sandwich and the cell-level Huber refit): the tail is
   // under-segmented planes -- a door at 3.3 m with a wall strip seen at a
   // grazing angle (3.6 deg off), small wall pieces at 3.1-3.7 m fitted 3.8
   // deg off by their own pixels' noise alone, a picture with its wall's
@@ -305,7 +319,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(median(nees), 2.0 * 2.37);
   EXPECT_LE(trimmed_mean, 4.0);
   EXPECT_GT(nees_mean, 0.0);
-  EXPECT_LE(nees_mean, 12.0);
+  EXPECT_LE(nees_mean, options.crease_covariance > 0 ? 7.5 : 11.0);
+  if (mean_nees) *mean_nees = nees_mean;
 }
 
 // The bar is 95 %. Measured over 13 places with the defaults: 87.7 %
@@ -321,6 +336,19 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
 // bounds hold what is achieved, so a regression shows.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84);
+}
+
+// The crease term (planes.crease_covariance, off by default: the recogniser
+// was calibrated without it) widens the covariance of the narrow strips whose
+// fit moves with the pixels they share with a neighbour: mean NEES 9.4 ->
+// 6.4 on the same frames, the segmentation unchanged.
+TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
+  PlaneSegmenterOptions with_crease;
+  with_crease.crease_covariance = 1;
+  double plain = 0, crease = 0;
+  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84, &plain);
+  scoreAgainstGroundTruth(with_crease, 0.86, 0.84, &crease);
+  EXPECT_LT(crease, 0.8 * plain);
 }
 
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {

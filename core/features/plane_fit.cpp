@@ -274,7 +274,9 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
     }
     Weighted& d = seg_weighted_[size_t(t)];
     const Weighted& o = seg_weighted_[size_t(i)];
-    d.w += o.w, d.z3 += o.z3, d.count += o.count;
+    d.w += o.w, d.z3 += o.z3, d.count += o.count, d.crease_w += o.crease_w;
+    for (int k = 0; k < 3; ++k) d.crease_wp[k] += o.crease_wp[k];
+    for (int k = 0; k < 6; ++k) d.crease_wpp[k] += o.crease_wpp[k];
     for (int k = 0; k < 3; ++k) d.wp[k] += o.wp[k], d.s[k] += o.s[k];
     for (int k = 0; k < 6; ++k) d.wpp[k] += o.wpp[k];
     d.u0 = std::min(d.u0, o.u0), d.v0 = std::min(d.v0, o.v0), d.u1 = std::max(d.u1, o.u1), d.v1 = std::max(d.v1, o.v1);
@@ -356,6 +358,8 @@ void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
     if (cell_candidates_[10 * c] == 1) clusterMoments(cell_candidates_[10 * c + 1], cell_inliers_[c], *out);
   for (const CellPart& part : cell_parts_) clusterMoments(part.segment, part.sums, *out);
   robustRefit(out);
+  seg_info_inv_.resize(size_t(kept));
+  for (int s = 0; s < kept; ++s) seg_info_inv_[size_t(s)] = seg_info_[size_t(s)].inverse();
   for (const Cluster& c : clusters_) {
     const PlaneSegment& seg = out->segments[size_t(c.segment)];
     const double n = c.M(3, 3);
@@ -364,20 +368,48 @@ void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
     const double w = n / var;
     const double r = seg.n_camera.dot(p) - seg.rho_m;
     const Eigen::Vector3d J(seg.R_camera_segment.col(0).dot(p), seg.R_camera_segment.col(1).dot(p), -1);
-    const Eigen::Vector3d g = (w * r) * J;
+    // The residual of a cell with leverage h understates its error by
+    // (1 - h) (the fit leans towards it): CR3, the jackknife's correction,
+    // which matters for small segments of few cells, whose edge cells have
+    // h up to 0.5 (mean NEES 10.3 -> 9.4 on tests/planes_test.cpp; 6.9 -> 6.4
+    // with the crease term below).
+    const double h = w * J.dot(seg_info_inv_[size_t(c.segment)] * J);
+    const Eigen::Vector3d g = (w * r / (1 - std::clamp(h, 0.0, 0.9))) * J;
     seg_meat_[size_t(c.segment)] += g * g.transpose();
     seg_cluster_w_[size_t(c.segment)] += w;
     ++seg_clusters_[size_t(c.segment)];
   }
   for (int s = 0; s < kept; ++s) {
     PlaneSegment& seg = out->segments[size_t(s)];
-    const Eigen::Matrix3d info_inv = seg_info_[size_t(s)].inverse();
+    const Eigen::Matrix3d& info_inv = seg_info_inv_[size_t(s)];
     Eigen::Matrix3d cov = info_inv * opt_.covariance_inflation;
     const int G = seg_clusters_[size_t(s)];
     if (opt_.cluster_covariance && G >= opt_.min_covariance_clusters) {
       const double scale = seg_weighted_[size_t(s)].w / seg_cluster_w_[size_t(s)] * G / (G - 1.0);
       Eigen::Matrix3d sandwich = info_inv * seg_meat_[size_t(s)] * info_inv * scale;
       if (sandwich.allFinite()) cov += sandwich;
+    }
+    const Weighted& a = seg_weighted_[size_t(s)];
+    if (opt_.crease_covariance > 0 && a.crease_w > 0 && a.crease_w < 0.9 * a.w) {
+      // Which of the crease pixels are the segment's is decided by their
+      // noise, and the fit moves with that choice: d, the change of (s1, s2,
+      // rho) were they left out, to first order (info - I_c)^-1 g_c with
+      // I_c = sum_c w J J^T and g_c = sum_c w J r, J = A (p, 1), r = (n, -rho).(p, 1).
+      // A narrow wall strip between two walls moves by degrees; a large wall
+      // by nothing to speak of.
+      Eigen::Matrix4d Mc;
+      Mc.topLeftCorner<3, 3>() = momentsToMatrix(a.crease_wpp);
+      Mc.topRightCorner<3, 1>() = Eigen::Vector3d(a.crease_wp[0], a.crease_wp[1], a.crease_wp[2]);
+      Mc.bottomLeftCorner<1, 3>() = Mc.topRightCorner<3, 1>().transpose();
+      Mc(3, 3) = a.crease_w;
+      Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
+      A.block<1, 3>(0, 0) = seg.R_camera_segment.col(0).transpose();
+      A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
+      A(2, 3) = -1;
+      const Eigen::Vector4d plane(seg.n_camera.x(), seg.n_camera.y(), seg.n_camera.z(), -seg.rho_m);
+      const Eigen::Matrix3d info_rest = seg_info_[size_t(s)] - A * Mc * A.transpose();
+      const Eigen::Vector3d d = info_rest.ldlt().solve(A * Mc * plane);
+      if (d.allFinite()) cov += opt_.crease_covariance * d * d.transpose();
     }
     if (!cov.allFinite()) cov = Eigen::Matrix3d::Identity();
     seg.cov_s1_s2_rho = 0.5 * (cov + cov.transpose());

@@ -36,6 +36,7 @@ struct PixelGate {
   float x[kGateRun], y[kGateRun], z[kGateRun];
   float best_d2[kGateRun], own_score[kGateRun];
   int32_t best[kGateRun];
+  uint32_t passed[kGateRun];  // bit k: plane k's gate takes the pixel
   // For the n <= kGateRun pixels at p (x y z interleaved; NaN z: invalid):
   // best = the nearest plane with d^2 <= k2 var + floor2 (var = z^2 (a (n.p)^2
   // + b), the noise along its normal), -1 for none (and for invalid pixels);
@@ -48,7 +49,7 @@ struct PixelGate {
       x[i] = in ? p[3 * i] : 0.f, y[i] = in ? p[3 * i + 1] : 0.f;
       z[i] = in ? p[3 * i + 2] : std::numeric_limits<float>::quiet_NaN();
     }
-    for (int i = 0; i < kGateRun; ++i) best_d2[i] = inf, own_score[i] = inf, best[i] = -1;
+    for (int i = 0; i < kGateRun; ++i) best_d2[i] = inf, own_score[i] = inf, best[i] = -1, passed[i] = 0;
     for (int k = 0; k < n_planes; ++k) {
       const GatePlane f = planes[k];
       for (int i = 0; i < kGateRun; ++i) {
@@ -58,6 +59,7 @@ struct PixelGate {
         const float var = z[i] * z[i] * (f.a * np * np + f.b);
         const bool ok = d2 <= k2 * var + floor2;  // false for NaN
         const bool take = ok && d2 < best_d2[i];  // ties: the first candidate
+        passed[i] |= uint32_t(ok) << k;
         best_d2[i] = take ? d2 : best_d2[i];
         best[i] = take ? k : best[i];
       }
@@ -235,6 +237,15 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       }
       GatePlane g[9];
       for (int i = 0; i < n_cand; ++i) g[i] = gatePlane(pixel_planes_[size_t(cand[1 + i])]);
+      // crease[i]: the candidates that meet candidate i at a crease (not
+      // parallel); a pixel that both gates take is a crease pixel of the one
+      // it goes to (its moments: the covariance's crease term).
+      uint32_t crease[9] = {};
+      const bool crease_term = opt_.crease_covariance > 0;
+      for (int i = 0; i < n_cand && crease_term; ++i)
+        for (int j = 0; j < n_cand; ++j)
+          if (j != i && std::abs(g[i].nx * g[j].nx + g[i].ny * g[j].ny + g[i].nz * g[j].nz) <= cos_parallel)
+            crease[i] |= 1u << j;
       // The home candidate takes most of a border cell's pixels, so its sums
       // come from the cell's as in interior cells: only the other candidates'
       // and the rejected pixels are summed one by one (not in the last
@@ -267,6 +278,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
               continue;
             }
             lab[u0 + i] = cand[1 + best];
+            if (gate.passed[i] & crease[best]) acc.crease[best].add(q);
             if (best != sub) acc.add(best, u0 + i, v, q);
           }
         }

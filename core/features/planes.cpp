@@ -47,6 +47,7 @@ void PlaneSegmenterOptions::Check() const {
        "step_max_part_fraction in (0, 1] needed");
   need(covariance_inflation > 0 && merge_covariance_inflation > 0, "covariance inflations must be > 0");
   need(min_covariance_clusters >= 2, "min_covariance_clusters must be >= 2");
+  need(crease_covariance >= 0 && std::isfinite(crease_covariance), "crease_covariance must be >= 0");
   need(robust_cluster_sigmas >= 0, "robust_cluster_sigmas must be >= 0");
   noise.Check();
 }
@@ -241,11 +242,23 @@ PlaneSegmenter::PixelPlane PlaneSegmenter::pixelPlane(const Fit& fit) const {
 }
 
 void PlaneSegmenter::CandidateSums::reset(int n) {
-  for (int i = 0; i < n; ++i) sums[i] = Sums{}, u0[i] = v0[i] = INT32_MAX, u1[i] = v1[i] = -1;
+  for (int i = 0; i < n; ++i) sums[i] = crease[i] = Sums{}, u0[i] = v0[i] = INT32_MAX, u1[i] = v1[i] = -1;
 }
 
 void PlaneSegmenter::flushCandidates(const CandidateSums& acc, const int* cand, int cell) {
   for (int i = 0; i < cand[0]; ++i) {
+    if (acc.crease[i].n > 0) {
+      // Weighted as addWeighted() weighs the segment's sums.
+      const Sums& in = acc.crease[i];
+      const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
+      const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
+      const double np = f.nx * x + f.ny * y + f.nz * z;
+      const double w = 1 / (z * z * (f.a * np * np + f.b));
+      Weighted& a = seg_weighted_[size_t(cand[1 + i])];
+      a.crease_w += w * in.n;
+      for (int k = 0; k < 3; ++k) a.crease_wp[k] += w * in.s[k];
+      for (int k = 0; k < 6; ++k) a.crease_wpp[k] += w * in.ss[k];
+    }
     if (acc.sums[i].n <= 0) continue;
     addWeighted(acc.sums[i], cand[1 + i]);
     cell_parts_.push_back({cand[1 + i], acc.sums[i], cell});

@@ -47,8 +47,9 @@
 //     test; cells seen through between them do not make them neighbours). The (s1, s2, rho) covariance is the inverse
 //     of the information sum_i J_i^T J_i / sigma_i^2 times
 //     covariance_inflation, plus a cluster-robust term over the cells and
-//     the border cells' per-segment parts, after a refit with Huber weights
-//     on the cells' mean residuals (plane_fit.cpp).
+//     the border cells' per-segment parts (CR3: residuals over 1 - leverage),
+//     after a refit with Huber weights on the cells' mean residuals, and
+//     optionally a crease term (crease_covariance; plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
 // synthetic 640 x 480 frames with full noise, recall 88 % (86 % within 3 m;
@@ -56,7 +57,7 @@
 // px, normal error median 0.09 deg, offset error median 0.5 mm; covariance
 // median NEES 2.3 (ideal 2.37) with covariance_inflation = 8 plus the
 // cluster-robust term and the cell-level Huber refit, but a tail from
-// under-segmented planes (mean 10.3; best 90 % 3.0). Timing: see the
+// under-segmented planes (mean 9.4; best 90 % 2.9; with the crease term 6.4). Timing: see the
 // benchmark (the fine pass costs ~1 ms on 7-Scenes, the step split ~0.4 ms).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
@@ -185,6 +186,16 @@ struct PlaneSegmenterOptions {
   // for segments with at least min_covariance_clusters clean cells (planes.cpp).
   bool cluster_covariance = true;
   int min_covariance_clusters = 4;
+  // Crease pixels: a segment's pixels within pixel_distance_sigmas of a
+  // candidate plane that meets it at a crease could belong to either, and
+  // which ones a segment takes is decided by their noise. The covariance
+  // adds crease_covariance * d d^T, d = the change of (s1, s2, rho) were
+  // they left out of the fit (clusterCovariance() in plane_fit.cpp). 0: off,
+  // the default: at 1 the mean NEES on synthetic ground truth falls from 9.4
+  // to 6.4 (tests/planes_test.cpp), but the recogniser, calibrated without
+  // it, then accepts one more 7-Scenes unknown (29 of 33 rejected, under
+  // the bar) and loses 1.7 points in the synthetic "both" subset.
+  double crease_covariance = 0.0;
   // Before the covariance, the plane is refitted from its cells with Huber
   // weights: a cell (or a border cell's share) whose mean lies more than this
   // many of its standard errors off the plane is down-weighted (slivers of
@@ -369,12 +380,15 @@ class PlaneSegmenter {
   struct Weighted {
     double w = 0, wp[3] = {0, 0, 0}, wpp[6] = {0, 0, 0, 0, 0, 0}, z3 = 0, s[3] = {0, 0, 0};
     int count = 0, u0 = 0, v0 = 0, u1 = 0, v1 = 0;
+    // The weighted moments of its crease pixels (within the noise of a
+    // candidate plane that is not parallel), a subset of the above.
+    double crease_w = 0, crease_wp[3] = {0, 0, 0}, crease_wpp[6] = {0, 0, 0, 0, 0, 0};
   };
   std::vector<Weighted> seg_weighted_;
   std::vector<Fit> seg_fit_;
   // Per kept segment: information of (s1, s2, rho), the sandwich's meat, the
   // weight and number of its clean cells.
-  std::vector<Eigen::Matrix3d> seg_info_, seg_meat_;
+  std::vector<Eigen::Matrix3d> seg_info_, seg_meat_, seg_info_inv_;
   std::vector<double> seg_cluster_w_;
   std::vector<int> seg_clusters_;
   std::vector<int> seg_adjacent_, seg_merge_parent_, seg_merge_index_;  // mergeCoplanar()
@@ -391,6 +405,7 @@ class PlaneSegmenter {
   // bounding box, added to seg_weighted_ by flushCandidates() at the cell's end.
   struct CandidateSums {
     Sums sums[9];
+    Sums crease[9];  // the crease pixels among them (or among the home candidate's)
     int u0[9], v0[9], u1[9], v1[9];
     void reset(int n);
     void add(int i, int u, int v, const float* p) {

@@ -11,9 +11,20 @@
 namespace facet::features {
 
 using internal::kDegToRad;
+using internal::momentMatrix;
 using internal::momentsToMatrix;
 
 namespace {
+
+// A plane's residual r = s1 e1.p + s2 e2.p - rho has J = A (p, 1): the rows
+// of A are (e1, 0), (e2, 0), (0, 0, 0, -1), e1 e2 the in-plane axes of S_F.
+Eigen::Matrix<double, 3, 4> residualJacobian(const Eigen::Vector3d& e1, const Eigen::Vector3d& e2) {
+  Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
+  A.block<1, 3>(0, 0) = e1.transpose();
+  A.block<1, 3>(1, 0) = e2.transpose();
+  A(2, 3) = -1;
+  return A;
+}
 
 // Weighted PCA: the plane minimising sum_i w_i (n . p_i - rho)^2, from the
 // moments M = [sum w p p^T, sum w p; sum w p^T, sum w], into seg's normal
@@ -46,10 +57,7 @@ bool planeFromMoments(const Eigen::Matrix4d& M, bool accurate, const Eigen::Vect
   seg->R_camera_segment.col(0) = ex;
   seg->R_camera_segment.col(1) = n.cross(ex);
   seg->R_camera_segment.col(2) = n;
-  Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
-  A.block<1, 3>(0, 0) = ex.transpose();
-  A.block<1, 3>(1, 0) = seg->R_camera_segment.col(1).transpose();
-  A(2, 3) = -1;
+  const Eigen::Matrix<double, 3, 4> A = residualJacobian(ex, seg->R_camera_segment.col(1));
   *info = A * M * A.transpose();
   return true;
 }
@@ -91,15 +99,9 @@ void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
   PlaneSegment& seg = *out_seg;
   {
     const Weighted& a = seg_weighted_[size_t(s)];
-    const Eigen::Vector3d wp(a.wp[0], a.wp[1], a.wp[2]);
-    const Eigen::Matrix3d wpp = momentsToMatrix(a.wpp);
     // (No noise-bias correction here, unlike the cell fits: over whole
     // segments it measured worse -- median normal error 0.09 -> 0.17 deg.)
-    Eigen::Matrix4d M;
-    M.topLeftCorner<3, 3>() = wpp;
-    M.topRightCorner<3, 1>() = wp;
-    M.bottomLeftCorner<1, 3>() = wp.transpose();
-    M(3, 3) = a.w;
+    const Eigen::Matrix4d M = momentMatrix(a.wpp, a.wp, a.w);
     const int origin = seg_origin_[size_t(s)];
     const Eigen::Vector3d& fallback = seg_fit_[size_t(origin)].n;
     // A step split off a larger plane (plane_step.cpp) is parallel to it:
@@ -110,8 +112,9 @@ void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
     seg.centroid_camera_m = Eigen::Vector3d(a.s[0], a.s[1], a.s[2]) / a.count;
     seg.pixel_count = a.count;
     seg.area_m2 = a.z3 / (std::abs(seg.rho_m) * K_.fx * K_.fy);  // dA = z^3 / (|rho| fx fy) per pixel
-    // sum_i w_i r_i^2 from the weighted moments: n^T S n - 2 rho n.s + rho^2 w.
-    const double chi2 = n.dot(wpp * n) - 2 * seg.rho_m * n.dot(wp) + seg.rho_m * seg.rho_m * a.w;
+    // sum_i w_i r_i^2 from the weighted moments: (n, -rho)^T M (n, -rho).
+    const Eigen::Vector4d plane(n.x(), n.y(), n.z(), -seg.rho_m);
+    const double chi2 = plane.dot(M * plane);
     seg.normalised_rms = std::sqrt(std::max(chi2, 0.0) / a.count);
     seg.bbox_px = Eigen::Vector4i(a.u0, a.v0, a.u1, a.v1);
     seg_meat_[size_t(s)].setZero();
@@ -296,10 +299,7 @@ void PlaneSegmenter::clusterMoments(int candidate, const Sums& in, const PlaneSe
   Cluster c;
   c.segment = s;
   c.var = noise_.varianceAlong(p, seg.n_camera);  // one pixel's, at the cluster's mean
-  c.M.topLeftCorner<3, 3>() = momentsToMatrix(in.ss);
-  c.M.topRightCorner<3, 1>() = Eigen::Vector3d(in.s[0], in.s[1], in.s[2]);
-  c.M.bottomLeftCorner<1, 3>() = c.M.topRightCorner<3, 1>().transpose();
-  c.M(3, 3) = in.n;
+  c.M = momentMatrix(in.ss, in.s, in.n);
   clusters_.push_back(c);
 }
 
@@ -397,15 +397,8 @@ void PlaneSegmenter::clusterCovariance(PlaneSegmentation* out) {
       // I_c = sum_c w J J^T and g_c = sum_c w J r, J = A (p, 1), r = (n, -rho).(p, 1).
       // A narrow wall strip between two walls moves by degrees; a large wall
       // by nothing to speak of.
-      Eigen::Matrix4d Mc;
-      Mc.topLeftCorner<3, 3>() = momentsToMatrix(a.crease_wpp);
-      Mc.topRightCorner<3, 1>() = Eigen::Vector3d(a.crease_wp[0], a.crease_wp[1], a.crease_wp[2]);
-      Mc.bottomLeftCorner<1, 3>() = Mc.topRightCorner<3, 1>().transpose();
-      Mc(3, 3) = a.crease_w;
-      Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
-      A.block<1, 3>(0, 0) = seg.R_camera_segment.col(0).transpose();
-      A.block<1, 3>(1, 0) = seg.R_camera_segment.col(1).transpose();
-      A(2, 3) = -1;
+      const Eigen::Matrix4d Mc = momentMatrix(a.crease_wpp, a.crease_wp, a.crease_w);
+      const Eigen::Matrix<double, 3, 4> A = residualJacobian(seg.R_camera_segment.col(0), seg.R_camera_segment.col(1));
       const Eigen::Vector4d plane(seg.n_camera.x(), seg.n_camera.y(), seg.n_camera.z(), -seg.rho_m);
       const Eigen::Matrix3d info_rest = seg_info_[size_t(s)] - A * Mc * A.transpose();
       const Eigen::Vector3d d = info_rest.ldlt().solve(A * Mc * plane);

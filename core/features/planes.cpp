@@ -248,12 +248,8 @@ void PlaneSegmenter::CandidateSums::reset(int n) {
 void PlaneSegmenter::flushCandidates(const CandidateSums& acc, const int* cand, int cell) {
   for (int i = 0; i < cand[0]; ++i) {
     if (acc.crease[i].n > 0) {
-      // Weighted as addWeighted() weighs the segment's sums.
       const Sums& in = acc.crease[i];
-      const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
-      const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
-      const double np = f.nx * x + f.ny * y + f.nz * z;
-      const double w = 1 / (z * z * (f.a * np * np + f.b));
+      const double w = weightAt(in, cand[1 + i]);  // as addWeighted() weighs the segment's sums
       Weighted& a = seg_weighted_[size_t(cand[1 + i])];
       a.crease_w += w * in.n;
       for (int k = 0; k < 3; ++k) a.crease_wp[k] += w * in.s[k];
@@ -393,14 +389,20 @@ void PlaneSegmenter::mergeRegions(const CellGrid& grid, int gap_cells) {
     }
 }
 
+double PlaneSegmenter::weightAt(const Sums& in, int s) const {
+  // 1 / sigma_n^2 of segment s's plane at the points' centroid.
+  const PixelPlane& f = pixel_planes_[size_t(s)];
+  const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
+  const double np = f.nx * x + f.ny * y + f.nz * z;
+  return 1 / (z * z * (f.a * np * np + f.b));
+}
+
 void PlaneSegmenter::addWeighted(const Sums& in, int s, double sign) {
   // The points' moments with one weight, 1 / sigma_n^2 at their centroid.
   // sign -1 takes them out again (plane_step.cpp; with the weight at these
   // points' centroid, which lies within the cell they were added with).
-  const PixelPlane& f = pixel_planes_[size_t(s)];
-  const double x = in.s[0] / in.n, y = in.s[1] / in.n, z = in.s[2] / in.n;
-  const double np = f.nx * x + f.ny * y + f.nz * z;
-  const double w = sign / (z * z * (f.a * np * np + f.b));
+  const double z = in.s[2] / in.n;
+  const double w = sign * weightAt(in, s);
   Weighted& a = seg_weighted_[size_t(s)];
   a.w += w * in.n;
   for (int i = 0; i < 3; ++i) a.wp[i] += w * in.s[i], a.s[i] += sign * in.s[i];

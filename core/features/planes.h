@@ -297,6 +297,7 @@ class PlaneSegmenter {
   bool wereSplit(int root_a, int root_b);  // one was split off the other (never re-merged)
   void refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void addWeighted(const Sums& points, int segment, double sign = 1);  // into seg_weighted_[segment] (-1: out)
+  double weightAt(const Sums& points, int segment) const;              // 1 / sigma^2 at their centroid
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);

@@ -16,4 +16,15 @@ inline Eigen::Matrix3d momentsToMatrix(const double* ss) {
   return m;
 }
 
+// The 4 x 4 moments [sum p p^T, sum p; sum p^T, n] (weighted or not) from
+// the second moments xx..zz, the first moments and the count (or weight).
+inline Eigen::Matrix4d momentMatrix(const double* ss, const double* s, double n) {
+  Eigen::Matrix4d M;
+  M.topLeftCorner<3, 3>() = momentsToMatrix(ss);
+  M.topRightCorner<3, 1>() = Eigen::Vector3d(s[0], s[1], s[2]);
+  M.bottomLeftCorner<1, 3>() = M.topRightCorner<3, 1>().transpose();
+  M(3, 3) = n;
+  return M;
+}
+
 }  // namespace facet::features::internal

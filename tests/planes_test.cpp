@@ -19,6 +19,7 @@
 #include "core/synth/building.h"
 #include "core/synth/dataset.h"
 #include "core/synth/sensor.h"
+#include "plane_diagnostics.h"
 #include "synth_world.h"
 #include "test_stats.h"
 
@@ -74,6 +75,7 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   int gt_total = 0, detected = 0, over = 0, under = 0, segments_total = 0;
   std::vector<double> normal_err_deg, offset_err_m, nees, nees_normal, nees_rho;
   int gt_near = 0, detected_near = 0;
+  int gt_measured = 0, detected_measured = 0;  // planes with >= 2000 valid depth pixels
   const int places = std::min<int>(16, int(w.plan.places.size()) - 1);
   for (int place = 1; place <= places; ++place) {
     if (std::getenv("FACET_PLANES_PLACE") && place != std::atoi(std::getenv("FACET_PLANES_PLACE"))) continue;
@@ -200,6 +202,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       if (root(gp.surface) != gp.surface || group_pixels[gp.surface] < 2000 || gt_valid[gp.surface] < 1000)
         continue;
       ++gt_total;
+      const bool measured = gt_valid[gp.surface] >= 2000;
+      gt_measured += measured;
       const bool near = gt_zsum[gp.surface] / gt_valid[gp.surface] <= 3.0;
       gt_near += near;
       const auto& row = overlap[gp.surface];
@@ -241,6 +245,7 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       }
       ++detected;
       detected_near += near;
+      detected_measured += measured;
       const PlaneSegment& p = out.segments[size_t(best)];
       const Eigen::Vector3d n_gt = gp.normal_camera.cast<double>();
       const double rho_gt = gp.offset_m;
@@ -256,6 +261,21 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
                     normal_err_deg.back(), std::sqrt(p.cov_s1_s2_rho.topLeftCorner<2, 2>().trace() / 2) * 180 / M_PI,
                     1e3 * e(2), 1e3 * std::sqrt(p.cov_s1_s2_rho(2, 2)),
                     w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str(), place, gp.surface);
+      if (std::getenv("FACET_PLANES_NEES") && nees.back() > 20) {
+        const DepthNoiseModel noise(s.K);
+        auto own = [&](int u, int v) {
+          const int g0 = f.labels.at<int32_t>(v, u);
+          return g0 >= 0 && parent.count(g0) && root(g0) == gp.surface;
+        };
+        const test::PlaneRefit sel = test::refitPlane(cloud, noise, p.n_camera, n_gt, [&](int u, int v) {
+          return out.labels.at<int32_t>(v, u) == best && own(u, v);
+        });
+        const test::PlaneRefit all = test::refitPlane(cloud, noise, p.n_camera, n_gt, own);
+        std::printf("    refit (plane_diagnostics.h): its %d own pixels in the segment TLS %.2f, inverse depth %.2f deg; "
+                    "all %d valid pixels of the surface TLS %.2f, inverse depth %.2f deg\n",
+                    sel.pixels, sel.tls_err_deg, sel.inverse_depth_err_deg, all.pixels, all.tls_err_deg,
+                    all.inverse_depth_err_deg);
+      }
       if (std::getenv("FACET_PLANES_NEES") && nees.back() > 20)
         for (auto& [g2, row2] : overlap) {
           if (g2 == gp.surface || row2[size_t(best)] < 20) continue;
@@ -278,6 +298,10 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   std::printf("recall of planes within 3 m (mean depth): %.1f %% of %d; beyond: %.1f %% of %d\n",
               100.0 * detected_near / std::max(gt_near, 1), gt_near,
               100.0 * (detected - detected_near) / std::max(gt_total - gt_near, 1), gt_total - gt_near);
+  // Not the bar (which counts pixels the surface covers, with or without a
+  // reading): the share of misses the sensor's dropouts explain.
+  std::printf("recall of planes with >= 2000 valid depth pixels: %.1f %% of %d\n",
+              100.0 * detected_measured / std::max(gt_measured, 1), gt_measured);
   std::printf("normal error median %.2f deg p90 %.2f deg; offset error (<= 3 m) median %.1f mm p90 %.1f mm\n",
               median(normal_err_deg), percentile(normal_err_deg, 0.9), 1e3 * median(offset_err_m),
               1e3 * percentile(offset_err_m, 0.9));
@@ -311,10 +335,15 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   // step split took door frames out of their walls, 22.7 before border
   // cells entered the sandwich and the cell-level Huber refit): the tail is
   // under-segmented planes -- a door at 3.3 m with a wall strip seen at a
-  // grazing angle (3.6 deg off), small wall pieces at 3.1-3.7 m fitted 3.8
-  // deg off by their own pixels' noise alone, a picture with its wall's
-  // border -- whose errors no Gaussian of their pixels predicts. The bounds
-  // hold what is achieved, so a regression shows.
+  // grazing angle (2.4 deg off), table tops at 3.6 m with their aprons, a
+  // picture with its wall's border -- and two narrow wall strips at 3.1 and
+  // 3.7 m fitted 5.6-6 deg off, whose pixels were chosen by a wrong plane:
+  // refitted (plane_diagnostics.h), the strip's own pixels in the segment
+  // are 3.6-3.8 deg off by TLS and 10-14 deg by inverse depth, while all of
+  // its valid pixels fit 0.25-0.5 deg by inverse depth (and 6.7-11.9 deg by
+  // TLS, which leans a grazing strip towards the rays). No residual-based
+  // covariance sees either cause. The bounds hold what is achieved, so a
+  // regression shows.
   EXPECT_GE(median(nees), 0.5 * 2.37);
   EXPECT_LE(median(nees), 2.0 * 2.37);
   EXPECT_LE(trimmed_mean, 4.0);

@@ -443,15 +443,9 @@ TEST(GltfExport, KhronosValidatorFindsNoErrors) {
 // of frame 500. FACET_GLTF_KEEP=FOLDER keeps the files there
 // (7scenes_map.glb, 7scenes_frame500.gltf) for a look in a viewer.
 TEST(SevenScenesGltf, KeyframeMapAndALocalisation) {
-  const fs::path dir = test::dataDir() / "7scenes-redkitchen-seq01";
-  std::error_code ec;
-  if (!fs::exists(dir, ec))
-    GTEST_SKIP() << "real data not found: " << dir.string()
-                 << " (set FACET_DATA_DIR to the shared data folder, see ../shared/data/README.md)";
-  RecordingOptions ro;
-  ro.format = "7scenes";
-  ro.calibration_file = test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  const auto rec = openRecording(dir, ro);
+  const fs::path dir = test::kitchenDir();
+  FACET_SKIP_WITHOUT_DATA(dir);
+  const auto rec = openRecording(dir, test::kitchenOptions());
   MapBuildOptions mo;
   mo.selection = "keyframes";
   mo.first = 0, mo.last = 499;

@@ -405,14 +405,9 @@ TEST(MapJsonPaths, ErrorsNameThePath) {
 
 // A map built from two 7-Scenes frames (real outlines, colours, thumbnails).
 TEST(MapJsonRealData, BuiltMapRoundTrips) {
-  const fs::path dir = test::dataDir() / "7scenes-redkitchen-seq01";
-  if (!fs::exists(dir))
-    GTEST_SKIP() << "real data not found: " << dir.string()
-                 << " (set FACET_DATA_DIR to the shared data folder, see ../shared/data/README.md)";
-  RecordingOptions ro;
-  ro.format = "7scenes";
-  ro.calibration_file = test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  const auto rec = openRecording(dir, ro);
+  const fs::path dir = test::kitchenDir();
+  FACET_SKIP_WITHOUT_DATA(dir);
+  const auto rec = openRecording(dir, test::kitchenOptions());
   recognition::MapBuildOptions mo;
   mo.selection = "list";
   mo.frames = {0, 57};

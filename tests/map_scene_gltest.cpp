@@ -475,11 +475,9 @@ TEST(MapSceneGl, HypothesisModeShowsModelQueryAndTheirLinks) {
 // mode beside its recording, with the current frame's cloud at its pose.
 // Checked loosely and saved for a look (studio-map-scene-7scenes.png).
 TEST(MapSceneGl, SevenScenesMapInMapMode) {
-  const fs::path dir = facet::test::dataDir() / "7scenes-redkitchen-seq01";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no shared data at " << dir << " (set FACET_DATA_DIR to run this test)";
-  RecordingOptions ro;
-  ro.calibration_file = facet::test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  const std::unique_ptr<Recording> rec = facet::openRecording(dir, ro);
+  const fs::path dir = facet::test::kitchenDir();
+  FACET_SKIP_WITHOUT_DATA(dir);
+  const std::unique_ptr<Recording> rec = facet::openRecording(dir, facet::test::kitchenOptions());
   recognition::FrameProcessorOptions processing = recognition::frameProcessorOptionsFromParams(ParamSet(), "HSV16S");
   processing.map_extras = true;
   recognition::MapBuildOptions build;
@@ -490,7 +488,7 @@ TEST(MapSceneGl, SevenScenesMapInMapMode) {
   maps::MapDatabase::create(tmp / "kitchen.facetmap", built);
 
   StudioModel model;
-  ASSERT_TRUE(model.openRecording(dir, ro)) << model.openError();
+  ASSERT_TRUE(model.openRecording(dir, facet::test::kitchenOptions())) << model.openError();
   model.setFrame(250);
   model.view().left = LeftPanel::Map;
   ASSERT_TRUE(model.map().openMap(tmp / "kitchen.facetmap")) << model.map().lastMessage();

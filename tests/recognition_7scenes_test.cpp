@@ -27,15 +27,9 @@ using namespace rtest;
 namespace fs = std::filesystem;
 
 TEST(SevenScenesRecognition, KeyframeMapAndAPositiveQuery) {
-  const fs::path dir = test::dataDir() / "7scenes-redkitchen-seq01";
-  std::error_code ec;
-  if (!fs::exists(dir, ec))
-    GTEST_SKIP() << "real data not found: " << dir.string()
-                 << " (set FACET_DATA_DIR to the shared data folder, see ../shared/data/README.md)";
-  RecordingOptions ro;
-  ro.format = "7scenes";
-  ro.calibration_file = test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  const auto rec = openRecording(dir, ro);
+  const fs::path dir = test::kitchenDir();
+  FACET_SKIP_WITHOUT_DATA(dir);
+  const auto rec = openRecording(dir, test::kitchenOptions());
   MapBuildOptions mo;
   mo.selection = "keyframes";
   mo.first = 0, mo.last = 499;

@@ -33,17 +33,9 @@ using facet::test::saveForInspection;
 using recognition::LocalModel;
 using recognition::Map;
 
-fs::path kitchenDir() { return facet::test::dataDir() / "7scenes-redkitchen-seq01"; }
-
-RecordingOptions kitchenOptions() {
-  RecordingOptions ro;
-  ro.calibration_file = facet::test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  return ro;
-}
-
-#define SKIP_WITHOUT_KITCHEN()         \
-  if (!fs::is_directory(kitchenDir())) \
-  GTEST_SKIP() << "no shared data at " << kitchenDir() << " (set FACET_DATA_DIR to run this test)"
+using facet::test::kitchenDir;
+using facet::test::kitchenOptions;
+#define SKIP_WITHOUT_KITCHEN() FACET_SKIP_WITHOUT_DATA(kitchenDir())
 
 // A hand-made map: two local models with two surfaces and one line each.
 Map handMap(const PinholeIntrinsics& camera = {}) {

@@ -205,9 +205,7 @@ TEST(FrameImages, ColorizeDepthIsBlackWithoutAReadingAndTurboWithin) {
 
 fs::path dataDir() { return facet::test::dataDir(); }
 
-#define SKIP_WITHOUT_DATA(dir) \
-  if (!fs::is_directory(dir))  \
-  GTEST_SKIP() << "no shared data at " << (dir) << " (set FACET_DATA_DIR to run this test)"
+#define SKIP_WITHOUT_DATA(dir) FACET_SKIP_WITHOUT_DATA(dir)
 
 // Fraction of the region's pixels that differ clearly from `bg`.
 double fractionNotBackground(const cv::Mat& bgr, const cv::Rect& region, const cv::Vec3b& bg) {
@@ -258,11 +256,9 @@ void expectStudioScreenshot(const fs::path& recording, const RecordingOptions& r
 }
 
 TEST(StudioGl, SevenScenesScreenshotShowsTheCloud) {
-  const fs::path dir = dataDir() / "7scenes-redkitchen-seq01";
+  const fs::path dir = facet::test::kitchenDir();
   SKIP_WITHOUT_DATA(dir);
-  RecordingOptions o;
-  o.calibration_file = facet::test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  expectStudioScreenshot(dir, o, "studio-7scenes.png");
+  expectStudioScreenshot(dir, facet::test::kitchenOptions(), "studio-7scenes.png");
 }
 
 TEST(StudioGl, IclScreenshotShowsTheCloud) {

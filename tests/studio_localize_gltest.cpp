@@ -34,13 +34,8 @@ using facet::test::runShell;
 constexpr int kMapFrames[] = {0, 60, 120, 180, 240};
 constexpr int kQueryFrame = 120;  // a map frame: its own local model must win
 
-fs::path kitchenDir() { return facet::test::dataDir() / "7scenes-redkitchen-seq01"; }
-
-RecordingOptions kitchenOptions() {
-  RecordingOptions ro;
-  ro.calibration_file = facet::test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  return ro;
-}
+using facet::test::kitchenDir;
+using facet::test::kitchenOptions;
 
 // A map of five 7-Scenes frames, built once for all tests of this file.
 const fs::path& kitchenMap() {
@@ -60,9 +55,7 @@ const fs::path& kitchenMap() {
   return path;
 }
 
-#define NEED_KITCHEN()                                                                                    \
-  if (!fs::is_directory(kitchenDir()))                                                                    \
-  GTEST_SKIP() << "no shared data at " << kitchenDir() << " (set FACET_DATA_DIR to run this test)"
+#define NEED_KITCHEN() FACET_SKIP_WITHOUT_DATA(kitchenDir())
 
 // The studio with the kitchen recording at the query frame and the map open.
 void openKitchen(StudioModel& model) {

@@ -300,11 +300,9 @@ facet::test::saveForInspection(shot, "studio-map.png");
 // numbers in the panel follow the feature extractor, so this one is checked
 // loosely and saved for a look (studio-map-7scenes.png), not held to a golden.
 TEST(StudioMapGl, SevenScenesMapBesideItsRecording) {
-  const fs::path dir = facet::test::dataDir() / "7scenes-redkitchen-seq01";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no shared data at " << dir << " (set FACET_DATA_DIR to run this test)";
-  RecordingOptions ro;
-  ro.calibration_file = facet::test::sourceDir() / "assets/calibration/7scenes-kinect.json";
-  const std::unique_ptr<Recording> rec = facet::openRecording(dir, ro);
+  const fs::path dir = facet::test::kitchenDir();
+  FACET_SKIP_WITHOUT_DATA(dir);
+  const std::unique_ptr<Recording> rec = facet::openRecording(dir, facet::test::kitchenOptions());
   recognition::FrameProcessorOptions processing = recognition::frameProcessorOptionsFromParams(ParamSet(), "HSV16S");
   processing.map_extras = true;
   recognition::MapBuildOptions build;
@@ -315,7 +313,7 @@ TEST(StudioMapGl, SevenScenesMapBesideItsRecording) {
   maps::MapDatabase::create(tmp / "kitchen.facetmap", recognition::buildMap(*rec, processing, build));
 
   StudioModel model;
-  ASSERT_TRUE(model.openRecording(dir, ro)) << model.openError();
+  ASSERT_TRUE(model.openRecording(dir, facet::test::kitchenOptions())) << model.openError();
   model.view().left = LeftPanel::Map;
   ASSERT_TRUE(model.map().openMap(tmp / "kitchen.facetmap")) << model.map().lastMessage();
   ASSERT_EQ(model.map().map()->models.size(), 3u);

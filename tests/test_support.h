@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/recording.h"
 
 namespace facet::test {
 
@@ -100,5 +101,22 @@ inline fs::path sourceDir() {
   return {};
 #endif
 }
+
+// The 7-Scenes redkitchen sequence of the shared data, and the options that
+// open it with the project's Kinect calibration (colour registered onto depth).
+inline fs::path kitchenDir() { return dataDir() / "7scenes-redkitchen-seq01"; }
+
+inline RecordingOptions kitchenOptions() {
+  RecordingOptions o;
+  o.format = "7scenes";
+  o.calibration_file = sourceDir() / "assets/calibration/7scenes-kinect.json";
+  return o;
+}
+
+// Skips the test (from its body) when a real-data folder is absent; CI always has it.
+#define FACET_SKIP_WITHOUT_DATA(dir)                                   \
+  if (std::error_code ec_; !::std::filesystem::is_directory(dir, ec_)) \
+  GTEST_SKIP() << "real data not found: " << ::std::filesystem::path(dir).string() \
+               << " (set FACET_DATA_DIR to the shared data folder, see ../shared/data/README.md)"
 
 }  // namespace facet::test

@@ -271,10 +271,18 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
           return out.labels.at<int32_t>(v, u) == best && own(u, v);
         });
         const test::PlaneRefit all = test::refitPlane(cloud, noise, p.n_camera, n_gt, own);
+        int elsewhere = 0, unlabelled = 0;  // of the surface's valid pixels
+        for (int v = 0; v < s.K.height; ++v)
+          for (int u = 0; u < s.K.width; ++u) {
+            if (!own(u, v) || f.depth_raw.at<uint16_t>(v, u) == 0) continue;
+            const int l = out.labels.at<int32_t>(v, u);
+            elsewhere += l >= 0 && l != best, unlabelled += l < 0;
+          }
         std::printf("    refit (plane_diagnostics.h): its %d own pixels in the segment TLS %.2f, inverse depth %.2f deg; "
                     "all %d valid pixels of the surface TLS %.2f, inverse depth %.2f deg\n",
                     sel.pixels, sel.tls_err_deg, sel.inverse_depth_err_deg, all.pixels, all.tls_err_deg,
                     all.inverse_depth_err_deg);
+        std::printf("    of the surface's valid pixels %d are in other segments, %d in none\n", elsewhere, unlabelled);
       }
       if (std::getenv("FACET_PLANES_NEES") && nees.back() > 20)
         for (auto& [g2, row2] : overlap) {

@@ -61,6 +61,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Multiplies the independent-pixel (s1, s2, rho) covariance (8: calibrated on synthetic ground truth)"},
       {"planes.crease_covariance", 0, 0, 100, false,
        "Adds this times d d^T to a plane's covariance, d = its fit's change without its crease pixels (0 = off; 1 widens the covariance of strips between creases)"},
+      {"planes.crease_own_bonus", 0, 0, 100, false,
+       "At a crease a pixel stays with its cell's region unless the other plane is nearer by this many sigma^2 (0 = the nearest plane; 2 keeps narrow strips whole)"},
       {"planes.robust_cluster_sigmas", 3, 0, 100, false,
        "Final refit: cells whose mean is more than this many standard errors off the plane weigh less; 0 = off"},
       {"planes.disparity_sigma_px", 0.07, 0.001, 2, false,

@@ -388,6 +388,19 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
   EXPECT_LT(crease, 0.8 * plain);
 }
 
+// The own-region bonus at creases (planes.crease_own_bonus, off by default:
+// the recogniser was calibrated without it) keeps a narrow strip's pixels
+// from the wall beside it: mean NEES 9.4 -> 6.6 on the same frames (5.2 with
+// the crease term too), the two wall strips' from 170 and 120 to under 10.
+TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
+  PlaneSegmenterOptions with_bonus;
+  with_bonus.crease_own_bonus = 2;
+  double plain = 0, bonus = 0;
+  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84, &plain);
+  scoreAgainstGroundTruth(with_bonus, 0.86, 0.84, &bonus);
+  EXPECT_LT(bonus, 0.8 * plain);
+}
+
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   PlaneSegmenterOptions o;
   o.fine_cell_size_px = 8;

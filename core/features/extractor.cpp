@@ -29,6 +29,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.covariance_inflation = p.get("planes.covariance_inflation");
   o.planes.robust_cluster_sigmas = p.get("planes.robust_cluster_sigmas");
   o.planes.crease_covariance = p.get("planes.crease_covariance");
+  o.planes.crease_own_bonus = p.get("planes.crease_own_bonus");
   o.planes.noise.disparity_sigma_px = p.get("planes.disparity_sigma_px");
   o.outlines = p.getInt("outline.extract_outlines") != 0;
   o.outline.simplify_px = p.get("outline.simplify_px");

@@ -34,22 +34,21 @@ GatePlane gatePlane(const PixelPlane& f) {
 
 struct PixelGate {
   float x[kGateRun], y[kGateRun], z[kGateRun];
-  float best_d2[kGateRun], own_score[kGateRun];
+  float best_d2[kGateRun], own_d2[kGateRun], own_var[kGateRun];
   int32_t best[kGateRun];
   uint32_t passed[kGateRun];  // bit k: plane k's gate takes the pixel
   // For the n <= kGateRun pixels at p (x y z interleaved; NaN z: invalid):
   // best = the nearest plane with d^2 <= k2 var + floor2 (var = z^2 (a (n.p)^2
   // + b), the noise along its normal), -1 for none (and for invalid pixels);
-  // own_score = d^2 - own_bonus var for plane `own` where it passes, else +inf.
-  void run(const float* p, int n, const GatePlane* planes, int n_planes, float k2, float floor2, int own,
-           float own_bonus) {
+  // own_d2 = d^2 for plane `own` where it passes, else +inf, and own_var its var.
+  void run(const float* p, int n, const GatePlane* planes, int n_planes, float k2, float floor2, int own) {
     const float inf = std::numeric_limits<float>::infinity();
     for (int i = 0; i < kGateRun; ++i) {
       const bool in = i < n;
       x[i] = in ? p[3 * i] : 0.f, y[i] = in ? p[3 * i + 1] : 0.f;
       z[i] = in ? p[3 * i + 2] : std::numeric_limits<float>::quiet_NaN();
     }
-    for (int i = 0; i < kGateRun; ++i) best_d2[i] = inf, own_score[i] = inf, best[i] = -1, passed[i] = 0;
+    for (int i = 0; i < kGateRun; ++i) best_d2[i] = inf, own_d2[i] = inf, own_var[i] = 0, best[i] = -1, passed[i] = 0;
     for (int k = 0; k < n_planes; ++k) {
       const GatePlane f = planes[k];
       for (int i = 0; i < kGateRun; ++i) {
@@ -68,7 +67,8 @@ struct PixelGate {
         const float np = f.nx * x[i] + f.ny * y[i] + f.nz * z[i];
         const float d = np - f.rho;
         const float var = z[i] * z[i] * (f.a * np * np + f.b);
-        own_score[i] = d * d <= k2 * var + floor2 ? d * d - own_bonus * var : inf;
+        own_d2[i] = d * d <= k2 * var + floor2 ? d * d : inf;
+        own_var[i] = var;
       }
     }
   }
@@ -191,7 +191,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           const float* p = cloud.at(u_begin, v);
           for (int u0 = u_begin; u0 < u_end; u0 += kGateRun) {
             const int n = std::min(kGateRun, u_end - u0);
-            gate.run(p + 3 * (u0 - u_begin), n, g, 1, k2f, floor2f, -1, 0.f);
+            gate.run(p + 3 * (u0 - u_begin), n, g, 1, k2f, floor2f, -1);
             for (int i = 0; i < n; ++i) {
               const float* q = p + 3 * (u0 - u_begin + i);
               if (gate.best[i] >= 0) {
@@ -225,14 +225,22 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
         for (int i = 0; i < n_cand; ++i)
           if (cand[1 + i] == s_home) home = i;
       }
-      const float own_bonus = float(opt_.own_region_bonus);
-      const int own = own_bonus > 0 ? home : -1;
-      bool own_parallel[9] = {};
+      // At a crease (a candidate not parallel to the own region) the nearest
+      // plane is the default; crease_own_bonus > 0 keeps the pixel with the
+      // own region there too: in the band where both planes are within the
+      // noise, "nearest" hands out pixels by their noise, and a narrow strip
+      // then keeps only the pixels whose noise agrees with a plane tilted
+      // towards its neighbour (two wall strips at 3.1-3.7 m lost 22 % and
+      // 41 % of their pixels to the wall beside them and fitted 6 deg off).
+      const float own_bonus = float(opt_.own_region_bonus), crease_bonus = float(opt_.crease_own_bonus);
+      const int own = own_bonus > 0 || crease_bonus > 0 ? home : -1;
+      float bonus[9] = {};  // the own region's bonus against candidate i (0: none)
       if (own >= 0) {
         const PixelPlane& fo = pixel_planes_[size_t(cand[1 + own])];
         for (int i = 0; i < n_cand; ++i) {
           const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
-          own_parallel[i] = i != own && std::abs(f.nx * fo.nx + f.ny * fo.ny + f.nz * fo.nz) > cos_parallel;
+          const bool parallel = std::abs(f.nx * fo.nx + f.ny * fo.ny + f.nz * fo.nz) > cos_parallel;
+          bonus[i] = i == own ? 0.f : parallel ? own_bonus : crease_bonus;
         }
       }
       GatePlane g[9];
@@ -260,15 +268,15 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
         const float* p = cloud.at(u_begin, v);
         for (int u0 = u_begin; u0 < u_end; u0 += kGateRun) {
           const int n = std::min(kGateRun, u_end - u0);
-          gate.run(p + 3 * (u0 - u_begin), n, g, n_cand, k2f, floor2f, own, own_bonus);
+          gate.run(p + 3 * (u0 - u_begin), n, g, n_cand, k2f, floor2f, own);
           for (int i = 0; i < n; ++i) {
             const float* q = p + 3 * (u0 - u_begin + i);
             int best = gate.best[i];
-            // Against a parallel plane the own region keeps the pixel unless
-            // the other is nearer by own_region_bonus sigma^2 (own_score is
-            // +inf when the own plane rejects it). At a crease the nearest
-            // plane is right: there the planes part.
-            if (best >= 0 && best != own && own_parallel[best] && gate.own_score[i] <= gate.best_d2[i]) best = own;
+            // The own region keeps the pixel unless the other is nearer by
+            // its bonus sigma^2 (own_d2 is +inf when the own plane rejects it).
+            if (best >= 0 && best != own && own >= 0 && bonus[best] > 0 &&
+                gate.own_d2[i] - bonus[best] * gate.own_var[i] <= gate.best_d2[i])
+              best = own;
             if (best < 0) {
               lab[u0 + i] = -1;
               if (q[2] == q[2]) {

@@ -48,6 +48,7 @@ void PlaneSegmenterOptions::Check() const {
   need(covariance_inflation > 0 && merge_covariance_inflation > 0, "covariance inflations must be > 0");
   need(min_covariance_clusters >= 2, "min_covariance_clusters must be >= 2");
   need(crease_covariance >= 0 && std::isfinite(crease_covariance), "crease_covariance must be >= 0");
+  need(crease_own_bonus >= 0 && std::isfinite(crease_own_bonus), "crease_own_bonus must be >= 0");
   need(robust_cluster_sigmas >= 0, "robust_cluster_sigmas must be >= 0");
   noise.Check();
 }

@@ -121,6 +121,11 @@ struct PlaneSegmenterOptions {
   // plane must be nearer by this many sigma^2 (squared distance) to take it
   // (see refinePixels()); 0: always the nearest candidate plane.
   double own_region_bonus = 2.0;
+  // The same against a candidate that meets the own region at a crease (not
+  // parallel); 0: the nearest plane takes the pixel there (the default: the
+  // recogniser was calibrated with it). 2 keeps narrow strips' pixels out of
+  // the wall beside them: mean NEES 9.4 -> 6.6 on tests/planes_test.cpp.
+  double crease_own_bonus = 0.0;
   int min_pixels = 500;  // smaller segments are dropped
   // Region split (plane_split.cpp): regions of at least split_min_cells cells
   // are refitted robustly over their cells' means; connected groups of at

@@ -375,6 +375,19 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84);
 }
 
+// The mean NEES of a scoring with these options (same bounds as the
+// defaults'); the defaults' own is scored once for the tests below.
+double meanNees(const PlaneSegmenterOptions& options) {
+  double mean = 0;
+  scoreAgainstGroundTruth(options, 0.86, 0.84, &mean);
+  return mean;
+}
+
+double defaultMeanNees() {
+  static const double mean = meanNees(PlaneSegmenterOptions{});
+  return mean;
+}
+
 // The crease term (planes.crease_covariance, off by default: the recogniser
 // was calibrated without it) widens the covariance of the narrow strips whose
 // fit moves with the pixels they share with a neighbour: mean NEES 9.4 ->
@@ -382,10 +395,7 @@ TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
 TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
   PlaneSegmenterOptions with_crease;
   with_crease.crease_covariance = 1;
-  double plain = 0, crease = 0;
-  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84, &plain);
-  scoreAgainstGroundTruth(with_crease, 0.86, 0.84, &crease);
-  EXPECT_LT(crease, 0.8 * plain);
+  EXPECT_LT(meanNees(with_crease), 0.8 * defaultMeanNees());
 }
 
 // The own-region bonus at creases (planes.crease_own_bonus, off by default:
@@ -395,10 +405,7 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
 TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
   PlaneSegmenterOptions with_bonus;
   with_bonus.crease_own_bonus = 2;
-  double plain = 0, bonus = 0;
-  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84, &plain);
-  scoreAgainstGroundTruth(with_bonus, 0.86, 0.84, &bonus);
-  EXPECT_LT(bonus, 0.8 * plain);
+  EXPECT_LT(meanNees(with_bonus), 0.8 * defaultMeanNees());
 }
 
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {

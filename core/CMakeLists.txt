@@ -47,6 +47,7 @@ add_library(facet_features
   features/plane_fine.cpp
   features/plane_split.cpp
   features/plane_step.cpp
+  features/plane_step_isolated.cpp
   features/lines.cpp
   features/lines_planes.cpp
   features/outline.cpp

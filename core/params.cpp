@@ -54,6 +54,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "(a door frame at 3.5 m); 0 = off"},
       {"planes.step_colour_step", 16, 0, 255, false,
        "Step split: a part's mean colour must differ from its surroundings' by this (8-bit, any channel)"},
+      {"planes.step_isolated", 1, 0, 1, false,
+       "Step split of parts enclosed by other segments (a bookcase back between its shelves): by offset and colour "
+       "against the segment up to 36 px away; 0 = off"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},
       {"planes.merge_angle_deg", 5, 0.1, 89, false, "Regions whose normals are within this and whose points fit merge"},
       {"planes.pixel_distance_sigmas", 3, 0.5, 20, false, "A pixel joins a plane within this many sigma of it"},

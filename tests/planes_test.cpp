@@ -360,26 +360,27 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   if (mean_nees) *mean_nees = nees_mean;
 }
 
-// The bar is 95 %. Measured over 13 places with the defaults: 87.7 %
+// The bar is 95 %. Measured over 13 places with the defaults: 89.3 %
 // overall, 85.7 % within 3 m; with the fine pass (planes.fine_cell_size_px = 8,
 // off by default: it costs ~1 ms per 7-Scenes frame and splits more real
-// surfaces) 91.0 % and 93.9 %. The step split (plane_step.cpp) finds the door
-// frames 2 cm proud of their walls at 3.2-3.4 m (+2). The misses left: door
-// leaves and their edges seen edge-on or narrower than a cell (4), bookcase
-// backs 2 cm off their wall at 3.5 m at the image border, whose surroundings
-// are more bookcase (2), shelf boards and cabinet sides with under 2000
-// valid pixels (3), a door open 20 deg grown into its wall at 3.3 m, a door
-// frame at 2.4 m; without the fine pass also table aprons and legs. The
-// bounds hold what is achieved, so a regression shows.
+// surfaces) 92.6 % and 93.9 %. The step split (plane_step.cpp) finds the door
+// frames 2 cm proud of their walls at 3.2-3.4 m (+2), and of isolated parts
+// (plane_step_isolated.cpp) the bookcase backs 2 cm off their wall at 3.5 m
+// between their shelves at the image border (+2). The misses left: door
+// leaves and their edges seen edge-on or narrower than a cell (4), shelf
+// boards and cabinet sides with under 2000 valid pixels (3), a door open
+// 20 deg grown into its wall at 3.3 m, a door frame at 2.4 m, a shelf side
+// at 3.1 m; without the fine pass also table aprons and legs and a sofa
+// side. The bounds hold what is achieved, so a regression shows.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
-  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.86, 0.84);
+  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84);
 }
 
 // The mean NEES of a scoring with these options (same bounds as the
 // defaults'); the defaults' own is scored once for the tests below.
 double meanNees(const PlaneSegmenterOptions& options) {
   double mean = 0;
-  scoreAgainstGroundTruth(options, 0.86, 0.84, &mean);
+  scoreAgainstGroundTruth(options, 0.88, 0.84, &mean);
   return mean;
 }
 
@@ -390,8 +391,8 @@ double defaultMeanNees() {
 
 // The crease term (planes.crease_covariance, off by default: the recogniser
 // was calibrated without it) widens the covariance of the narrow strips whose
-// fit moves with the pixels they share with a neighbour: mean NEES 9.4 ->
-// 6.4 on the same frames, the segmentation unchanged.
+// fit moves with the pixels they share with a neighbour: mean NEES 9.2 ->
+// 6.2 on the same frames, the segmentation unchanged.
 TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
   PlaneSegmenterOptions with_crease;
   with_crease.crease_covariance = 1;
@@ -400,7 +401,7 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
 
 // The own-region bonus at creases (planes.crease_own_bonus, off by default:
 // the recogniser was calibrated without it) keeps a narrow strip's pixels
-// from the wall beside it: mean NEES 9.4 -> 6.6 on the same frames (5.2 with
+// from the wall beside it: mean NEES 9.2 -> 6.5 on the same frames (5.0 with
 // the crease term too), the two wall strips' from 170 and 120 to under 10.
 TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
   PlaneSegmenterOptions with_bonus;
@@ -411,7 +412,7 @@ TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   PlaneSegmenterOptions o;
   o.fine_cell_size_px = 8;
-  scoreAgainstGroundTruth(o, 0.90, 0.92);
+  scoreAgainstGroundTruth(o, 0.92, 0.92);
 }
 
 // A wall 3.4 m away facing the camera with a door-frame jamb 10 px wide and
@@ -488,6 +489,96 @@ TEST(PlaneSegmenter, StepSplitFindsADoorFrameWithinOnePixelsNoiseOfItsWall) {
     ASSERT_GE(s, 0) << "variant " << variant;
     EXPECT_GT(out.segments[size_t(s)].pixel_count, 200000) << "variant " << variant;
   }
+}
+
+// A bookcase at the image's right border in front of a wall 3.4 m away: its
+// side and shelves 30 cm proud of the wall enclose three compartments whose
+// back stands 2 cm proud of it, within one pixel's noise. Each compartment
+// joins the wall's segment (coplanar within the noise), and no block of the
+// wall touches it, so only the isolated-part step split
+// (plane_step_isolated.cpp) takes the back out of the wall.
+struct BookcaseScene {
+  cv::Mat depth, colour;
+  static constexpr int u_side = 598, u_back = 612, v0 = 60, shelf_px = 12, compartment_px = 96, compartments = 3;
+  static bool back(int u, int v) {
+    if (u < u_back || v < v0) return false;
+    const int k = (v - v0) / (compartment_px + shelf_px), in = (v - v0) % (compartment_px + shelf_px);
+    return k < compartments && in >= shelf_px;
+  }
+  static bool board(int u, int v) {
+    const int v1 = v0 + compartments * (compartment_px + shelf_px) + shelf_px;
+    return u >= u_side && v >= v0 && v < v1 && !back(u, v);
+  }
+};
+
+BookcaseScene bookcaseScene(const PinholeIntrinsics& K, double units_per_m) {
+  const DepthNoiseModel noise(K);
+  BookcaseScene b;
+  b.depth.create(K.height, K.width, CV_16UC1);
+  b.colour.create(K.height, K.width, CV_8UC3);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const bool back = BookcaseScene::back(u, v), board = BookcaseScene::board(u, v);
+      const double z = back ? 3.38 : board ? 3.10 : 3.40;
+      b.depth.at<uint16_t>(v, u) = uint16_t(std::lround((z + noise.sigmaZ(z) * unit(rng)) * units_per_m));
+      b.colour.at<cv::Vec3b>(v, u) = back ? cv::Vec3b(40, 70, 100) : board ? cv::Vec3b(120, 170, 210) : cv::Vec3b(200, 200, 200);
+    }
+  return b;
+}
+
+TEST(PlaneSegmenter, IsolatedStepSplitTakesABookcaseBackOutOfItsWall) {
+  PinholeIntrinsics K;
+  RgbdCalibration calib;
+  calib.depth = calib.color = K;
+  calib.depth_units_per_m = 5000;
+  const BookcaseScene scene = bookcaseScene(K, calib.depth_units_per_m);
+  OrganizedCloud cloud;
+  BackProjector(calib).run(scene.depth, &cloud);
+  // Of the back's pixels: the share in the wall's segment (the largest), and
+  // the share in the segment holding most of them, with that segment.
+  struct BackShares {
+    double in_wall = 0, in_best = 0;
+    int best = -1, back_px = 0;
+  };
+  auto shares = [&](const PlaneSegmentation& out) {
+    std::map<int, int> on;
+    int back_px = 0, wall = 0;
+    for (size_t s = 0; s < out.segments.size(); ++s)
+      if (out.segments[s].pixel_count > out.segments[size_t(wall)].pixel_count) wall = int(s);
+    for (int v = 0; v < K.height; ++v)
+      for (int u = 0; u < K.width; ++u)
+        if (BookcaseScene::back(u, v)) {
+          ++back_px;
+          if (out.labels.at<int32_t>(v, u) >= 0) ++on[out.labels.at<int32_t>(v, u)];
+        }
+    BackShares b;
+    b.back_px = back_px;
+    b.in_wall = double(on[wall]) / back_px;
+    for (const auto& [l, n] : on)
+      if (l != wall && n > b.in_best * back_px) b.in_best = double(n) / back_px, b.best = l;
+    return b;
+  };
+  PlaneSegmentation out;
+  PlaneSegmenter(K).run(cloud, scene.colour, &out);
+  ASSERT_FALSE(out.segments.empty());
+  const BackShares with = shares(out);
+  EXPECT_LT(with.in_wall, 0.1);
+  ASSERT_GE(with.best, 0);
+  // Two of the three compartments are one segment (the third, next to the
+  // top shelf, joins the boards' segment before the step split), on the
+  // back's plane and nothing else.
+  EXPECT_GT(with.in_best, 0.6);
+  const PlaneSegment& back = out.segments[size_t(with.best)];
+  EXPECT_GT(with.in_best * with.back_px, 0.95 * back.pixel_count);
+  EXPECT_NEAR(-back.rho_m, 3.38, 0.005);
+  EXPECT_LT(std::acos(std::min(-back.n_camera.z(), 1.0)) * 180 / M_PI, 1.0);
+  // Without it the back's compartments stay in the wall.
+  PlaneSegmenterOptions o;
+  o.step_isolated = false;
+  PlaneSegmenter(K, o).run(cloud, scene.colour, &out);
+  EXPECT_GT(shares(out).in_wall, 0.6);
 }
 
 TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {

@@ -23,6 +23,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.see_through_m = p.get("planes.see_through_m");
   o.planes.step_seed_sigmas = p.get("planes.step_seed_sigmas");
   o.planes.step_colour_step = p.get("planes.step_colour_step");
+  o.planes.step_isolated = p.getInt("planes.step_isolated") != 0;
   o.planes.grow_max_angle_deg = p.get("planes.grow_max_angle_deg");
   o.planes.merge_angle_deg = p.get("planes.merge_angle_deg");
   o.planes.pixel_distance_sigmas = p.get("planes.pixel_distance_sigmas");

@@ -113,6 +113,10 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
   // bookcase back between its shelves are not the wall they stand off).
   const double floor = opt_.offset_floor_m;
   step_part_.assign(nb, -1);
+  step_mark_.assign(nb, 0);
+  step_hole_.assign(nb, 0);
+  step_mark_epoch_ = 1, step_hole_epoch_ = 0;  // no block marked
+  step_fill_blocks_.clear();
   queue_.clear();  // every part's blocks, part after part
   step_parts_.clear();
   for (size_t seed = 0; seed < nb; ++seed) {
@@ -169,63 +173,50 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
     if (N < 0.25 * opt_.min_pixels || N > opt_.step_max_part_fraction * seg_weighted_[size_t(L)].count) continue;
     const double offset = sp.sum_r / N;
     if (std::abs(offset) <= 4 * std::sqrt(sp.var_sum) / N + floor) continue;
-    // A step, not a warp: the segment's blocks kRingBlocks away lie on its
-    // plane, well short of the part's offset.
-    double ring_n = 0, ring_r = 0;
-    for (int b = 0; b < n_blocks; ++b) {
-      const int x = blocks[b] % bx, y = blocks[b] / bx;
-      const int probes[4][2] = {{x - kRingBlocks, y}, {x + kRingBlocks, y}, {x, y - kRingBlocks}, {x, y + kRingBlocks}};
-      for (const auto& q : probes) {
-        if (!onBase(q[0], q[1], L)) continue;
-        const size_t j = size_t(q[1]) * size_t(bx) + size_t(q[0]);
-        ring_n += step_count_[j], ring_r += step_count_[j] * double(step_r_[j]);
+    auto stepTests = [&]() -> bool {
+      // A step, not a warp: the segment's blocks kRingBlocks away lie on its
+      // plane, well short of the part's offset.
+      double ring_n = 0, ring_r = 0;
+      for (int b = 0; b < n_blocks; ++b) {
+        const int x = blocks[b] % bx, y = blocks[b] / bx;
+        const int probes[4][2] = {{x - kRingBlocks, y}, {x + kRingBlocks, y}, {x, y - kRingBlocks}, {x, y + kRingBlocks}};
+        for (const auto& q : probes) {
+          if (!onBase(q[0], q[1], L)) continue;
+          const size_t j = size_t(q[1]) * size_t(bx) + size_t(q[0]);
+          ring_n += step_count_[j], ring_r += step_count_[j] * double(step_r_[j]);
+        }
       }
-    }
-    if (ring_n < 4 * kBlock * kBlock) continue;
-    const double jump = sign * (offset - ring_r / ring_n);
-    if (jump < opt_.split_step_fraction * std::abs(offset)) continue;
-    // And sharp: across the part's border the residual falls by most of the
-    // offset within three blocks (12 px). Real sensors' wobble (Kinect depth
-    // on 7-Scenes: blobs 5-15 mm proud over 50-100 px) falls gradually.
-    double edge_jump = 0;
-    int edges = 0;
-    auto inPart = [&](int x, int y) {
-      return x >= 0 && y >= 0 && x < bx && y < by && step_part_[size_t(y) * size_t(bx) + size_t(x)] == part;
+      if (ring_n < 4 * kBlock * kBlock) return false;
+      const double jump = sign * (offset - ring_r / ring_n);
+      if (jump < opt_.split_step_fraction * std::abs(offset)) return false;
+      // And sharp: across the part's border the residual falls by most of the
+      // offset within three blocks (12 px). Real sensors' wobble (Kinect depth
+      // on 7-Scenes: blobs 5-15 mm proud over 50-100 px) falls gradually.
+      double edge_jump = 0;
+      int edges = 0;
+      auto inPart = [&](int x, int y) {
+        return x >= 0 && y >= 0 && x < bx && y < by && step_part_[size_t(y) * size_t(bx) + size_t(x)] == part;
+      };
+      auto r = [&](int x, int y) { return double(step_r_[size_t(y) * size_t(bx) + size_t(x)]); };
+      for (int b = 0; b < n_blocks; ++b) {
+        const int x = blocks[b] % bx, y = blocks[b] / bx;
+        const int dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+        for (const auto& d : dirs) {
+          const int ox = x + d[0], oy = y + d[1];
+          if (!onBase(ox, oy, L)) continue;
+          const double in = inPart(x - d[0], y - d[1]) ? r(x - d[0], y - d[1]) : r(x, y);
+          const double outside = onBase(ox + d[0], oy + d[1], L) ? r(ox + d[0], oy + d[1]) : r(ox, oy);
+          edge_jump += sign * (in - outside);
+          ++edges;
+        }
+      }
+      if (edges < 4 || edge_jump < opt_.step_sharp_fraction * std::abs(offset) * edges) return false;
+      // The colour of the part against that of its surroundings (the probes).
+      return stepColourDiff(color_bgr, part, kRingBlocks) >= opt_.step_colour_step;
     };
-    auto r = [&](int x, int y) { return double(step_r_[size_t(y) * size_t(bx) + size_t(x)]); };
-    for (int b = 0; b < n_blocks; ++b) {
-      const int x = blocks[b] % bx, y = blocks[b] / bx;
-      const int dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-      for (const auto& d : dirs) {
-        const int ox = x + d[0], oy = y + d[1];
-        if (!onBase(ox, oy, L)) continue;
-        const double in = inPart(x - d[0], y - d[1]) ? r(x - d[0], y - d[1]) : r(x, y);
-        const double outside = onBase(ox + d[0], oy + d[1], L) ? r(ox + d[0], oy + d[1]) : r(ox, oy);
-        edge_jump += sign * (in - outside);
-        ++edges;
-      }
-    }
-    if (edges < 4 || edge_jump < opt_.step_sharp_fraction * std::abs(offset) * edges) continue;
-    // The colour of the part against that of its surroundings (the probes).
-    Eigen::Vector3d colour_part = Eigen::Vector3d::Zero(), colour_ring = Eigen::Vector3d::Zero();
-    double n_part = 0, n_ring = 0;
-    auto addColour = [&](int x, int y, Eigen::Vector3d* sum, double* n) {
-      for (int v = y * kBlock; v < (y + 1) * kBlock; ++v) {
-        const cv::Vec3b* row = color_bgr.ptr<cv::Vec3b>(v) + x * kBlock;
-        for (int i = 0; i < kBlock; ++i) *sum += Eigen::Vector3d(row[i][0], row[i][1], row[i][2]);
-      }
-      *n += kBlock * kBlock;
-    };
-    for (int b = 0; b < n_blocks; ++b) {
-      const int x = blocks[b] % bx, y = blocks[b] / bx;
-      addColour(x, y, &colour_part, &n_part);
-      const int probes[4][2] = {{x - kRingBlocks, y}, {x + kRingBlocks, y}, {x, y - kRingBlocks}, {x, y + kRingBlocks}};
-      for (const auto& q : probes)
-        if (onBase(q[0], q[1], L)) addColour(q[0], q[1], &colour_ring, &n_ring);
-    }
-    const double colour_diff = n_ring > 0 ? (colour_part / n_part - colour_ring / n_ring).cwiseAbs().maxCoeff() : 0.0;
-    if (colour_diff < opt_.step_colour_step) continue;
-    accepted[n_accepted] = {L, part, offset, N, n_accepted};
+    double offset_used = offset, pixels_used = N;
+    if (!stepTests() && !(opt_.step_isolated && isolatedStep(color_bgr, part, &offset_used, &pixels_used))) continue;
+    accepted[n_accepted] = {L, part, offset_used, pixels_used, n_accepted};
     ++n_accepted;
   }
   // Parts of one segment at one step (within a quarter of it, or the floor)
@@ -259,10 +250,12 @@ void PlaneSegmenter::collectStepPixels(const OrganizedCloud& cloud, const PlaneS
   // The part's blocks' box, one block wider (its border blocks straddle the step).
   const StepPart& sp = step_parts_[size_t(part)];
   int x0 = bx, y0 = by, x1 = -1, y1 = -1;
-  for (int b = sp.begin; b < sp.end; ++b) {
-    const int x = queue_[size_t(b)] % bx, y = queue_[size_t(b)] / bx;
+  auto extend = [&](int k) {
+    const int x = k % bx, y = k / bx;
     x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-  }
+  };
+  for (int b = sp.begin; b < sp.end; ++b) extend(queue_[size_t(b)]);
+  for (int b = sp.fill_begin; b < sp.fill_end; ++b) extend(step_fill_blocks_[size_t(b)]);
   if (x1 < 0) return;
   x0 = std::max(x0 - 1, 0), y0 = std::max(y0 - 1, 0), x1 = std::min(x1 + 1, bx - 1), y1 = std::min(y1 + 1, by - 1);
   const int u0 = x0 * kBlock, v0 = y0 * kBlock, w = (x1 - x0 + 1) * kBlock, h = (y1 - y0 + 1) * kBlock;

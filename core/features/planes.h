@@ -34,6 +34,10 @@
 //     is a sharp step off the plane, with its surroundings on it and another
 //     colour, becomes a segment parallel to it (a door frame 2 cm proud of
 //     its wall at 3.4 m, narrower than a cell and within one pixel's noise).
+//     A part that other segments enclose once its holes are filled (a
+//     bookcase back between its shelves; plane_step_isolated.cpp,
+//     step_isolated) has no border with the plane to be sharp across: its
+//     offset and its colour against the segment farther out decide.
 //  3b. Optional fine pass (plane_fine.cpp, fine_cell_size_px): the pixels no
 //     segment took (and those of segments too small to keep) are tiled
 //     again with 8 px cells and grown, merged and assigned the same way:
@@ -169,6 +173,11 @@ struct PlaneSegmenterOptions {
   // ... and its mean colour differs from its surroundings' by this much in
   // some channel (8-bit units). Without a colour image the step split is off.
   double step_colour_step = 16;
+  // Step split of isolated parts (plane_step_isolated.cpp): a part that,
+  // with its holes filled, touches no other block of its segment (a bookcase
+  // back between its shelves) is tested by its offset and its colour against
+  // the segment's blocks up to 36 px away, not by a sharp border.
+  bool step_isolated = true;
   // A seed block is also at least this far off the plane: near the camera,
   // where a block's mean is known to a fraction of a mm, real sensors'
   // sub-centimetre terraces would otherwise seed parts everywhere.
@@ -357,9 +366,20 @@ class PlaneSegmenter {
   // mixed), valid count, point sum, mean residual and its standard error,
   // and its part (-1 none); per coarse cell the moved pixels' sums.
   std::vector<int> step_label_, step_count_, step_part_;
+  // Isolated parts: blocks their fill added; per block the fill (and the
+  // hole search) that last marked it.
+  std::vector<int> step_fill_blocks_, step_mark_, step_hole_, step_hole_queue_;
+  int step_mark_epoch_ = 0, step_hole_epoch_ = 0;
+  // A block of the segment in no part and no fill being tested.
+  bool isStepBase(int x, int y, int segment) const;
+  // The largest channel difference of mean colour between a part (with its
+  // fill) and its segment's blocks `ring` blocks from it.
+  double stepColourDiff(const cv::Mat& color_bgr, int part, int ring) const;
+  bool isolatedStep(const cv::Mat& color_bgr, int part, double* offset_m, double* pixels);
   std::vector<uint8_t> step_big_cell_;  // per coarse cell: a large segment is a candidate
   struct StepPart {
     int segment = -1, begin = 0, end = 0;  // its blocks: queue_[begin, end)
+    int fill_begin = 0, fill_end = 0;      // and step_fill_blocks_[fill_begin, fill_end) (isolated parts)
     double sign = 1, pixels = 0, sum_r = 0, var_sum = 0;
   };
   std::vector<StepPart> step_parts_;

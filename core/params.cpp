@@ -58,6 +58,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Step split of parts enclosed by other segments (a bookcase back between its shelves): by offset and colour "
        "against the segment up to 36 px away; 0 = off"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},
+      {"planes.grow_angle_sigmas", 0, 0, 100, false,
+       "Region growing: a cell's normal also within this many of its standard errors (+5 deg) of the region's "
+       "(8 stops a door open 20 deg at 3.3 m growing into its wall); 0 = off"},
       {"planes.merge_angle_deg", 5, 0.1, 89, false, "Regions whose normals are within this and whose points fit merge"},
       {"planes.pixel_distance_sigmas", 3, 0.5, 20, false, "A pixel joins a plane within this many sigma of it"},
       {"planes.covariance_inflation", 8, 0.01, 1000, false,

@@ -409,6 +409,31 @@ TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
   EXPECT_LT(meanNees(with_bonus), 0.8 * defaultMeanNees());
 }
 
+// The noise-scaled growth angle (planes.grow_angle_sigmas, off by default:
+// on 7-Scenes frames 0-999 it makes 18 % more segments, real sensors' warp
+// being beyond the noise model) stops regions growing round creases the
+// 30 deg test lets through, such as a door open 20 deg at 3.3 m: mean NEES
+// 9.2 -> 7.0 on the same frames, recall unchanged.
+TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
+  PlaneSegmenterOptions o;
+  o.grow_angle_sigmas = 8;
+  EXPECT_LT(meanNees(o), 0.8 * defaultMeanNees());
+}
+
+// With all three (the gate, the crease bonus and the crease term) the mean
+// NEES is within the bar, 0.7-1.5 times its 3 degrees of freedom
+// (measured 3.7, recall 89.3 %); they are not the defaults because the
+// recogniser's figures, calibrated without them, fall under two of its bars.
+TEST(PlaneSegmenter, TheThreeCovarianceOptionsTogetherCalibrateTheMeanNees) {
+  PlaneSegmenterOptions o;
+  o.grow_angle_sigmas = 8;
+  o.crease_own_bonus = 2;
+  o.crease_covariance = 1;
+  const double mean = meanNees(o);
+  EXPECT_GE(mean, 0.7 * 3);
+  EXPECT_LE(mean, 1.5 * 3);
+}
+
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   PlaneSegmenterOptions o;
   o.fine_cell_size_px = 8;

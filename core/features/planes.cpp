@@ -18,6 +18,12 @@ namespace facet::features {
 using internal::kDegToRad;
 using internal::momentsToMatrix;
 
+namespace {
+// The grow_angle_sigmas test's floor: real sensors' low-frequency warp turns
+// cell normals by a few degrees beyond any noise model.
+constexpr double kGrowAngleFloorDeg = 5.0;
+}  // namespace
+
 void PlaneSegmenterOptions::Check() const {
   auto need = [](bool ok, const char* what) {
     if (!ok) throw std::invalid_argument(std::string("plane segmenter: ") + what);
@@ -27,6 +33,7 @@ void PlaneSegmenterOptions::Check() const {
        "min_cell_valid_fraction must be in (0, 1]");
   need(cell_residual_sigmas > 0 && cell_residual_floor_m >= 0, "cell residual bounds must be positive");
   need(grow_max_angle_deg > 0 && grow_max_angle_deg < 90, "grow_max_angle_deg must be in (0, 90)");
+  need(grow_angle_sigmas >= 0 && std::isfinite(grow_angle_sigmas), "grow_angle_sigmas must be >= 0");
   need(grow_distance_sigmas > 0 && grow_offset_sigmas > 0, "growing sigmas must be > 0");
   need(offset_mean_sigmas > 0 && offset_model_fraction >= 0, "offset test bounds must be positive");
   need(merge_gap_cells >= 0 && merge_gap_cells <= 8, "merge_gap_cells must be in [0, 8]");
@@ -300,6 +307,13 @@ void PlaneSegmenter::growRegions(CellGrid& g) {
         const Fit& fr = region_fit_[size_t(r)];
         if (fr.n.dot(fc.n) < cos_max) continue;
         const double sigma = sigmaAlong(fc.centroid, fr.n);
+        if (opt_.grow_angle_sigmas > 0 && colour) {
+          // The cell normal's standard error about its narrower in-plane axis.
+          const double tilt_rad = sigma / std::sqrt(std::max(g.sums[k].n * fc.lambda_mid, 1e-12));
+          const double max_rad = std::min(opt_.grow_angle_sigmas * tilt_rad + kGrowAngleFloorDeg * kDegToRad,
+                                          opt_.grow_max_angle_deg * kDegToRad);
+          if (fr.n.dot(fc.n) < std::cos(max_rad)) continue;
+        }
         if (rmsToPlane(g.sums[k], fr.n, fr.rho) > opt_.grow_distance_sigmas * sigma + opt_.cell_residual_floor_m)
           continue;
         // The RMS test alone lets a parallel step of ~2 sigma pass (a picture

@@ -112,6 +112,15 @@ struct PlaneSegmenterOptions {
   // (unbiased normals for small far regions).
   bool ray_noise_correction = true;
   double grow_max_angle_deg = 30.0;    // and the cell normal within this (stops growing round creases)
+  // ... and within grow_angle_sigmas times the cell normal's own standard
+  // error (independent points; the depth error's correlation makes the true
+  // one ~2.8 times that) plus 5 degrees, whichever is smaller: at 3.3 m a
+  // cell's normal is known to ~2.5 degrees, so a door open 20 deg from its
+  // wall passes the 30 deg test and the region grows round the crease. 0: off
+  // (the default: at 8, mean NEES 9.2 -> 7.0 on synthetic frames with recall
+  // unchanged, but 18 % more segments on 7-Scenes, whose warp is beyond the
+  // noise model; see tests/planes_test.cpp and the README).
+  double grow_angle_sigmas = 0.0;
   double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
   // Finally, segments that are neighbours (candidates together in at least
   // merge_min_shared_cells cells' 3 x 3 neighbourhoods), parallel within

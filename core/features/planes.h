@@ -384,6 +384,9 @@ class PlaneSegmenter {
   // The largest channel difference of mean colour between a part (with its
   // fill) and its segment's blocks `ring` blocks from it.
   double stepColourDiff(const cv::Mat& color_bgr, int part, int ring) const;
+  // A part the ordinary step tests rejected: filled and, if isolated, tested
+  // by offset, jump and colour; on success its fill joins it and *offset_m,
+  // *pixels are the filled part's.
   bool isolatedStep(const cv::Mat& color_bgr, int part, double* offset_m, double* pixels);
   std::vector<uint8_t> step_big_cell_;  // per coarse cell: a large segment is a candidate
   struct StepPart {

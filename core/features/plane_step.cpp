@@ -17,13 +17,14 @@
 #include <limits>
 
 #include "core/features/planes.h"
+#include "core/features/planes_internal.h"
 
 namespace facet::features {
 
 namespace {
-constexpr int kBlock = 4;       // block side, px
+constexpr int kBlock = internal::kStepBlockPx;
 constexpr int kMinBlockPx = 12;  // of its 16 pixels, the segment's
-constexpr int kRingBlocks = 3;   // the surroundings are probed this many blocks away
+constexpr int kRingBlocks = internal::kStepRingBlocks;
 constexpr int kSmoothRadius = 2;  // the 5 x 5 mean residual that decides a pixel
 }  // namespace
 
@@ -156,11 +157,6 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
   constexpr int kMaxParts = 32;
   Accepted accepted[kMaxParts];
   int n_accepted = 0;
-  auto onBase = [&](int x, int y, int L) {  // the segment's, in no part
-    if (x < 0 || y < 0 || x >= bx || y >= by) return false;
-    const size_t j = size_t(y) * size_t(bx) + size_t(x);
-    return step_label_[j] == L && step_part_[j] < 0;
-  };
   for (int part = 0; part < int(step_parts_.size()) && n_accepted < kMaxParts; ++part) {
     const StepPart& sp = step_parts_[size_t(part)];
     const int L = sp.segment;
@@ -177,17 +173,9 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
       // A step, not a warp: the segment's blocks kRingBlocks away lie on its
       // plane, well short of the part's offset.
       double ring_n = 0, ring_r = 0;
-      for (int b = 0; b < n_blocks; ++b) {
-        const int x = blocks[b] % bx, y = blocks[b] / bx;
-        const int probes[4][2] = {{x - kRingBlocks, y}, {x + kRingBlocks, y}, {x, y - kRingBlocks}, {x, y + kRingBlocks}};
-        for (const auto& q : probes) {
-          if (!onBase(q[0], q[1], L)) continue;
-          const size_t j = size_t(q[1]) * size_t(bx) + size_t(q[0]);
-          ring_n += step_count_[j], ring_r += step_count_[j] * double(step_r_[j]);
-        }
-      }
+      stepRing(part, kRingBlocks, &ring_n, &ring_r);
       if (ring_n < 4 * kBlock * kBlock) return false;
-      const double jump = sign * (offset - ring_r / ring_n);
+      const double jump = sign * (offset - ring_r);
       if (jump < opt_.split_step_fraction * std::abs(offset)) return false;
       // And sharp: across the part's border the residual falls by most of the
       // offset within three blocks (12 px). Real sensors' wobble (Kinect depth
@@ -203,9 +191,9 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
         const int dirs[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
         for (const auto& d : dirs) {
           const int ox = x + d[0], oy = y + d[1];
-          if (!onBase(ox, oy, L)) continue;
+          if (!isStepBase(ox, oy, L)) continue;
           const double in = inPart(x - d[0], y - d[1]) ? r(x - d[0], y - d[1]) : r(x, y);
-          const double outside = onBase(ox + d[0], oy + d[1], L) ? r(ox + d[0], oy + d[1]) : r(ox, oy);
+          const double outside = isStepBase(ox + d[0], oy + d[1], L) ? r(ox + d[0], oy + d[1]) : r(ox, oy);
           edge_jump += sign * (in - outside);
           ++edges;
         }

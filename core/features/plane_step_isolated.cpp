@@ -12,12 +12,13 @@
 #include <cmath>
 
 #include "core/features/planes.h"
+#include "core/features/planes_internal.h"
 
 namespace facet::features {
 
 namespace {
-constexpr int kBlock = 4;          // as plane_step.cpp
-constexpr int kRingBlocks = 3;     // as plane_step.cpp
+constexpr int kBlock = internal::kStepBlockPx;
+constexpr int kRingBlocks = internal::kStepRingBlocks;
 constexpr int kMaxRingBlocks = 9;  // the surroundings are looked for up to this far
 constexpr int kMaxHoleBlocks = 16;  // base components this small that a part encloses are its holes
 }  // namespace
@@ -27,6 +28,24 @@ bool PlaneSegmenter::isStepBase(int x, int y, int segment) const {
   if (x < 0 || y < 0 || x >= bx || y >= by) return false;
   const size_t j = size_t(y) * size_t(bx) + size_t(x);
   return step_label_[j] == segment && step_part_[j] < 0 && step_mark_[j] != step_mark_epoch_;
+}
+
+void PlaneSegmenter::stepRing(int part, int ring, double* pixels, double* mean_r) const {
+  const StepPart& sp = step_parts_[size_t(part)];
+  const int bx = width_ / kBlock;
+  double n = 0, sum = 0;
+  auto add = [&](int k) {
+    const int x = k % bx, y = k / bx;
+    const int probes[4][2] = {{x - ring, y}, {x + ring, y}, {x, y - ring}, {x, y + ring}};
+    for (const auto& q : probes)
+      if (isStepBase(q[0], q[1], sp.segment)) {
+        const size_t j = size_t(q[1]) * size_t(bx) + size_t(q[0]);
+        n += step_count_[j], sum += step_count_[j] * double(step_r_[j]);
+      }
+  };
+  for (int b = sp.begin; b < sp.end; ++b) add(queue_[size_t(b)]);
+  for (int b = sp.fill_begin; b < sp.fill_end; ++b) add(step_fill_blocks_[size_t(b)]);
+  *pixels = n, *mean_r = n > 0 ? sum / n : 0.0;
 }
 
 double PlaneSegmenter::stepColourDiff(const cv::Mat& color_bgr, int part, int ring) const {
@@ -134,19 +153,10 @@ bool PlaneSegmenter::isolatedStep(const cv::Mat& color_bgr, int part, double* of
   int ring = kRingBlocks;
   double ring_n = 0, ring_r = 0;
   for (; ring <= kMaxRingBlocks; ring += kRingBlocks) {
-    ring_n = ring_r = 0;
-    forEachBlock([&](int k) {
-      const int x = k % bx, y = k / bx;
-      const int probes[4][2] = {{x - ring, y}, {x + ring, y}, {x, y - ring}, {x, y + ring}};
-      for (const auto& q : probes)
-        if (isStepBase(q[0], q[1], L)) {
-          const size_t j = index(q[0], q[1]);
-          ring_n += step_count_[j], ring_r += step_count_[j] * double(step_r_[j]);
-        }
-    });
+    stepRing(part, ring, &ring_n, &ring_r);
     if (ring_n >= 4 * kBlock * kBlock) break;
   }
-  if (ring > kMaxRingBlocks || sign * (offset - ring_r / ring_n) < opt_.split_step_fraction * std::abs(offset) ||
+  if (ring > kMaxRingBlocks || sign * (offset - ring_r) < opt_.split_step_fraction * std::abs(offset) ||
       stepColourDiff(color_bgr, part, ring) < opt_.step_colour_step)
     return reject();
   for (int b = sp.fill_begin; b < sp.fill_end; ++b) step_part_[size_t(step_fill_blocks_[size_t(b)])] = part;

@@ -381,6 +381,9 @@ class PlaneSegmenter {
   int step_mark_epoch_ = 0, step_hole_epoch_ = 0;
   // A block of the segment in no part and no fill being tested.
   bool isStepBase(int x, int y, int segment) const;
+  // The pixels of a part's segment `ring` blocks from its blocks (and fill)
+  // and their mean residual.
+  void stepRing(int part, int ring, double* pixels, double* mean_r) const;
   // The largest channel difference of mean colour between a part (with its
   // fill) and its segment's blocks `ring` blocks from it.
   double stepColourDiff(const cv::Mat& color_bgr, int part, int ring) const;

@@ -1,5 +1,5 @@
 // Helpers shared by the PlaneSegmenter's source files (planes.cpp,
-// plane_fit.cpp); not part of the API.
+// plane_fit.cpp, plane_step*.cpp); not part of the API.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,6 +8,11 @@
 namespace facet::features::internal {
 
 constexpr double kDegToRad = M_PI / 180.0;
+
+// Step split (plane_step.cpp, plane_step_isolated.cpp): block side (px), and
+// how many blocks away a part's surroundings are first probed.
+constexpr int kStepBlockPx = 4;
+constexpr int kStepRingBlocks = 3;
 
 // The symmetric 3 x 3 matrix of the moments xx xy xz yy yz zz.
 inline Eigen::Matrix3d momentsToMatrix(const double* ss) {

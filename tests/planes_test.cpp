@@ -73,6 +73,7 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   PlaneSegmentation out;
 
   int gt_total = 0, detected = 0, over = 0, under = 0, segments_total = 0;
+  int off_plane = 0;  // segments whose normal is > 10 deg from that of the GT plane most of them lies on
   std::vector<double> normal_err_deg, offset_err_m, nees, nees_normal, nees_rho;
   int gt_near = 0, detected_near = 0;
   int gt_measured = 0, detected_measured = 0;  // planes with >= 2000 valid depth pixels
@@ -197,6 +198,23 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       int big = 0;
       for (auto& [g, row] : plane_overlap) big += row[size_t(l)] >= 0.2 * seg_pixels[size_t(l)];
       under += big >= 2;
+      int main_plane = -1, main_px = 0;
+      for (auto& [g, row] : plane_overlap)
+        if (row[size_t(l)] > main_px) main_plane = g, main_px = row[size_t(l)];
+      if (main_plane >= 0 &&
+          std::abs(out.segments[size_t(l)].n_camera.dot(gt_plane[main_plane].normal_camera.cast<double>())) <
+              std::cos(10 * M_PI / 180)) {
+        ++off_plane;
+        if (std::getenv("FACET_PLANES_DEBUG"))
+          std::printf("  off its plane: place %d segment %d (%d px, %.0f %% on it, z %.2f m, box %d %d %d %d) %.1f deg off surface %d (%s)\n",
+                      place, l, seg_pixels[size_t(l)], 100.0 * main_px / std::max(seg_pixels[size_t(l)], 1),
+                      out.segments[size_t(l)].centroid_camera_m.z(), out.segments[size_t(l)].bbox_px(0),
+                      out.segments[size_t(l)].bbox_px(1), out.segments[size_t(l)].bbox_px(2),
+                      out.segments[size_t(l)].bbox_px(3),
+                      std::acos(std::min(1.0, std::abs(out.segments[size_t(l)].n_camera.dot(
+                                                  gt_plane[main_plane].normal_camera.cast<double>())))) * 180 / M_PI,
+                      main_plane, w.scene.object_names[size_t(w.scene.surfaces[size_t(main_plane)].object)].c_str());
+      }
     }
     for (const VisiblePlane& gp : f.planes) {
       if (root(gp.surface) != gp.surface || group_pixels[gp.surface] < 2000 || gt_valid[gp.surface] < 1000)
@@ -214,15 +232,22 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       }
       over += parts >= 2;
       if (best < 0) continue;
-      // Detected: the best segment holds half of the surface, and half of
-      // the segment lies on the surface's plane.
+      // Detected: the best segment holds half of the surface, half of the
+      // segment lies on the surface's plane, and its normal is within 30 deg
+      // of the surface's: a segment over an edge-on strip's pixels can fit a
+      // plane 80-90 deg from the strip's own (the fine pass gives such), and
+      // that is not a detection of it.
       const int ov = row[size_t(best)], on_plane = plane_overlap[plane_of[gp.surface]][size_t(best)];
-      if (ov < 0.5 * gt_valid[gp.surface] || on_plane < 0.5 * seg_pixels[size_t(best)]) {
+      const double best_normal_deg =
+          std::acos(std::clamp(std::abs(out.segments[size_t(best)].n_camera.dot(gp.normal_camera.cast<double>())), 0.0, 1.0)) *
+          180 / M_PI;
+      if (ov < 0.5 * gt_valid[gp.surface] || on_plane < 0.5 * seg_pixels[size_t(best)] || best_normal_deg > 30) {
         if (std::getenv("FACET_PLANES_DEBUG"))
-          std::printf("  missed: place %d surface %d (%s, %s), %d valid px at %.2f m, best segment %d px with %d on it\n", place,
+          std::printf("  missed: place %d surface %d (%s, %s), %d valid px at %.2f m, best segment %d px with %d on it, %.1f deg off\n", place,
                       gp.surface, w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str(),
                       w.scene.materials[size_t(w.scene.surfaces[size_t(gp.surface)].material)].name.c_str(),
-                      gt_valid[gp.surface], gt_zsum[gp.surface] / gt_valid[gp.surface], seg_pixels[size_t(best)], ov);
+                      gt_valid[gp.surface], gt_zsum[gp.surface] / gt_valid[gp.surface], seg_pixels[size_t(best)], ov,
+                      best_normal_deg);
         if (std::getenv("FACET_PLANES_DEBUG"))
           for (int l = 0; l < S; ++l)
             if (row[size_t(l)] >= 0.1 * gt_valid[gp.surface])
@@ -315,6 +340,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
               1e3 * percentile(offset_err_m, 0.9));
   std::printf("over-segmented GT planes %.1f %%, under-segmented segments %.1f %%\n",
               100.0 * over / std::max(gt_total, 1), 100.0 * under / std::max(segments_total, 1));
+  std::printf("segments more than 10 deg off the plane they mostly lie on: %d of %d (%.1f %%)\n", off_plane,
+              segments_total, 100.0 * off_plane / std::max(segments_total, 1));
   double nees_mean = 0;
   for (double x : nees) nees_mean += x / double(nees.size());
   std::printf(
@@ -333,6 +360,10 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       median(nees_normal), median(nees_rho), median(nees) / 2.37);
   ASSERT_GT(gt_total, 10);
   EXPECT_GE(recall, min_recall);
+  // Segments across a crease at 3-4.5 m, where a 16 px cell over both sides
+  // is within 3 sigma of some plane between them: 21 % with the defaults,
+  // 27 % with the fine pass. The bound holds what is achieved.
+  EXPECT_LE(double(off_plane) / std::max(segments_total, 1), 0.3);
   EXPECT_GE(double(detected_near) / std::max(gt_near, 1), min_recall_near);
   EXPECT_LE(median(normal_err_deg), 1.0);
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);

@@ -57,6 +57,9 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"planes.step_isolated", 1, 0, 1, false,
        "Step split of parts enclosed by other segments (a bookcase back between its shelves): by offset and colour "
        "against the segment up to 36 px away; 0 = off"},
+      {"planes.crease_piece_max_px", 2500, 0, 1e6, true,
+       "Segments under this many pixels across a crease (90 % of their pixels within the noise of two larger "
+       "neighbouring planes that meet them at an angle, each taking 20 %) are dissolved into those; 0 = off"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},
       {"planes.grow_angle_sigmas", 0, 0, 100, false,
        "Region growing: a cell's normal also within this many of its standard errors (+5 deg) of the region's "

@@ -62,8 +62,11 @@ TEST(DepthNoise, SigmaGrowsWithDepthSquaredAndCovarianceIsConsistent) {
 // Scores a segmentation against the ground truth of 13 synthetic places
 // (prints the figures) and checks the bounds.
 // mean_nees: the mean NEES of (s1, s2, rho).
+// off_plane, under: the shares of segments more than 10 deg off the plane
+// they mostly lie on, and on two GT planes.
 void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_recall, double min_recall_near,
-                             double* mean_nees = nullptr) {
+                             double* mean_nees = nullptr, double* off_plane_share = nullptr,
+                             double* under_share = nullptr) {
   const World& w = world();
   SensorModel s;  // 640 x 480, full noise
   const RgbdCalibration calib = calibrationOf(s);
@@ -361,8 +364,9 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   ASSERT_GT(gt_total, 10);
   EXPECT_GE(recall, min_recall);
   // Segments across a crease at 3-4.5 m, where a 16 px cell over both sides
-  // is within 3 sigma of some plane between them: 21 % with the defaults,
-  // 27 % with the fine pass. The bound holds what is achieved.
+  // is within 3 sigma of some plane between them: 8 % with the defaults, 21 %
+  // without dissolving crease pieces, 16 % with the fine pass. The bound
+  // holds what is achieved with any of them.
   EXPECT_LE(double(off_plane) / std::max(segments_total, 1), 0.3);
   EXPECT_GE(double(detected_near) / std::max(gt_near, 1), min_recall_near);
   EXPECT_LE(median(normal_err_deg), 1.0);
@@ -389,6 +393,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_GT(nees_mean, 0.0);
   EXPECT_LE(nees_mean, options.crease_covariance > 0 ? 7.5 : 11.0);
   if (mean_nees) *mean_nees = nees_mean;
+  if (off_plane_share) *off_plane_share = double(off_plane) / std::max(segments_total, 1);
+  if (under_share) *under_share = double(under) / std::max(segments_total, 1);
 }
 
 // The bar is 95 %. Measured over 13 places with the defaults: 89.3 %
@@ -453,7 +459,7 @@ TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
 
 // With all three (the gate, the crease bonus and the crease term) the mean
 // NEES is within the bar, 0.7-1.5 times its 3 degrees of freedom
-// (measured 3.7, recall 89.3 %); they are not the defaults because the
+// (measured 3.8, recall 89.3 %); they are not the defaults because the
 // recogniser's figures, calibrated without them, fall under two of its bars.
 TEST(PlaneSegmenter, TheThreeCovarianceOptionsTogetherCalibrateTheMeanNees) {
   PlaneSegmenterOptions o;
@@ -463,6 +469,22 @@ TEST(PlaneSegmenter, TheThreeCovarianceOptionsTogetherCalibrateTheMeanNees) {
   const double mean = meanNees(o);
   EXPECT_GE(mean, 0.7 * 3);
   EXPECT_LE(mean, 1.5 * 3);
+}
+
+// Crease pieces (planes.crease_piece_max_px, plane_dissolve.cpp): small
+// segments across a crease at 3-4.5 m, 30-80 deg off both surfaces, go to
+// the two larger planes that explain their pixels. Measured on the same
+// frames: segments more than 10 deg off their plane 21.4 % -> 8.1 %, on two
+// GT planes 22.5 % -> 9.5 %, recall unchanged (89.3 %), mean NEES 9.2 -> 9.1.
+TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
+  PlaneSegmenterOptions off;
+  off.crease_piece_max_px = 0;
+  double off_plane_without = 0, under_without = 0, off_plane_with = 0, under_with = 0;
+  scoreAgainstGroundTruth(off, 0.88, 0.84, nullptr, &off_plane_without, &under_without);
+  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84, nullptr, &off_plane_with, &under_with);
+  EXPECT_LT(off_plane_with, 0.12);
+  EXPECT_LT(off_plane_with, 0.5 * off_plane_without);
+  EXPECT_LT(under_with, 0.6 * under_without);
 }
 
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {

@@ -43,6 +43,9 @@ void PlaneSegmenterOptions::Check() const {
   need(own_region_bonus >= 0, "own_region_bonus must be >= 0");
   need(split_min_cells >= 0 && split_min_part_cells >= 1 && split_model_fraction >= 0,
        "split_min_cells >= 0, split_min_part_cells >= 1 and split_model_fraction >= 0 needed");
+  need(crease_piece_max_px >= 0, "crease_piece_max_px must be >= 0");
+  need(crease_piece_explained > 0 && crease_piece_explained <= 1, "crease_piece_explained must be in (0, 1]");
+  need(crease_piece_share > 0 && crease_piece_share <= 0.5, "crease_piece_share must be in (0, 0.5]");
   need(fine_cell_size_px == 0 || (fine_cell_size_px >= 2 && fine_cell_size_px <= 64),
        "fine_cell_size_px must be 0 (off) or in [2, 64]");
   need(fine_cell_size_px == 0 || cell_size_px % fine_cell_size_px == 0,
@@ -453,6 +456,7 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, 
   coarse_segment_count_ = int(seg_fit_.size());
   finePass(cloud, out);
   splitSteps(cloud, color_bgr, out);
+  dissolveCreasePieces(cloud, out);
   out->merged_regions = int(seg_fit_.size());
   finalFit(out);
 }

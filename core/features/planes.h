@@ -42,6 +42,11 @@
 //     segment took (and those of segments too small to keep) are tiled
 //     again with 8 px cells and grown, merged and assigned the same way:
 //     surfaces narrower than a cell (table aprons and legs, shelf boards).
+//  3c. Crease pieces (plane_dissolve.cpp, crease_piece_max_px): at 3-4.5 m
+//     a cell over a crease is within 3 sigma of some plane between the two
+//     surfaces, and a few such cells make a small segment 30-80 deg off
+//     both. One whose pixels nearly all fit two larger neighbours' planes,
+//     which meet it at an angle, is dissolved into them.
 //  4. Each segment is refitted from all its pixels by weighted PCA (weights
 //     1 / sigma_i^2 along the region plane's normal, applied per cell at the
 //     centroid of the cell's pixels of that segment, which is what makes the
@@ -162,6 +167,16 @@ struct PlaneSegmenterOptions {
   // and splits more real surfaces, 19 vs 15 in 10 frames; on synthetic
   // frames it lifts recall from 82 to 85 %, see tests/planes_test.cpp).
   int fine_cell_size_px = 0;
+  // Crease pieces (plane_dissolve.cpp): a segment under crease_piece_max_px
+  // pixels whose pixels are, to crease_piece_explained of them, within the
+  // refinement's gate of neighbouring segments of at least that size whose
+  // planes meet it at an angle, two of them taking crease_piece_share each,
+  // lies across a crease and is dissolved into them. 0: off. (On synthetic
+  // frames: segments more than 10 deg off the plane they mostly lie on
+  // 21 % -> 8 %, segments on two planes 22.5 % -> 9.5 %, recall unchanged.)
+  int crease_piece_max_px = 2500;
+  double crease_piece_explained = 0.9;
+  double crease_piece_share = 0.2;
   double fine_min_valid_fraction = 0.5;
   // Step split (plane_step.cpp): within a segment of at least
   // step_min_segment_px pixels, 4 x 4 px blocks whose mean lies off the
@@ -324,6 +339,13 @@ class PlaneSegmenter {
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  void dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegmentation* out);  // plane_dissolve.cpp
+  // dissolveCreasePieces(): a piece's pixels (v * width + u), the neighbour
+  // each goes to (-1 none), and (coarse cell, index) of those that go.
+  std::vector<int> piece_pixels_;
+  std::vector<int8_t> piece_best_;
+  std::vector<std::pair<int, int>> piece_cells_;
+  std::vector<int> piece_cell_start_, piece_cell_fill_, piece_cell_list_;  // per candidate its coarse cells
   void splitSteps(const OrganizedCloud& cloud, const cv::Mat& color_bgr, PlaneSegmentation* out);
   // splitSteps(): a part's pixels that move into step_moved_px_; then all
   // of them to a new candidate on the segment's plane moved by offset_m.

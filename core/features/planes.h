@@ -61,13 +61,14 @@
 //     optionally a crease term (crease_covariance; plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
-// synthetic 640 x 480 frames with full noise, recall 88 % (86 % within 3 m;
-// with the fine pass 91 % and 94 %) of the ground-truth planes with >= 2000
-// px, normal error median 0.09 deg, offset error median 0.5 mm; covariance
-// median NEES 2.3 (ideal 2.37) with covariance_inflation = 8 plus the
-// cluster-robust term and the cell-level Huber refit, but a tail from
-// under-segmented planes (mean 9.4; best 90 % 2.9; with the crease term 6.4). Timing: see the
-// benchmark (the fine pass costs ~1 ms on 7-Scenes, the step split ~0.4 ms).
+// synthetic 640 x 480 frames with full noise, recall 89 % (86 % within 3 m;
+// with the fine pass 93 % and 94 %) of the ground-truth planes with >= 2000
+// px, normal error median 0.09 deg, offset error median 0.5 mm, 9.5 % of
+// the segments on two planes; covariance median NEES 2.1 (ideal 2.37) with
+// covariance_inflation = 8 plus the cluster-robust term and the cell-level
+// Huber refit, but a tail from under-segmented planes (mean 9.1; best 90 %
+// 2.75; with the crease term 6.2). Timing: see the benchmark (the fine pass
+// costs ~1 ms on 7-Scenes, the step split ~0.4 ms, crease pieces ~0.3 ms).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the

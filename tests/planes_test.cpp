@@ -204,19 +204,19 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       int main_plane = -1, main_px = 0;
       for (auto& [g, row] : plane_overlap)
         if (row[size_t(l)] > main_px) main_plane = g, main_px = row[size_t(l)];
-      if (main_plane >= 0 &&
-          std::abs(out.segments[size_t(l)].n_camera.dot(gt_plane[main_plane].normal_camera.cast<double>())) <
-              std::cos(10 * M_PI / 180)) {
+      const double main_deg =
+          main_plane < 0 ? 0.0
+                         : std::acos(std::min(1.0, std::abs(out.segments[size_t(l)].n_camera.dot(
+                                                    gt_plane[main_plane].normal_camera.cast<double>())))) *
+                               180 / M_PI;
+      if (main_deg > 10) {
         ++off_plane;
         if (std::getenv("FACET_PLANES_DEBUG"))
           std::printf("  off its plane: place %d segment %d (%d px, %.0f %% on it, z %.2f m, box %d %d %d %d) %.1f deg off surface %d (%s)\n",
                       place, l, seg_pixels[size_t(l)], 100.0 * main_px / std::max(seg_pixels[size_t(l)], 1),
                       out.segments[size_t(l)].centroid_camera_m.z(), out.segments[size_t(l)].bbox_px(0),
                       out.segments[size_t(l)].bbox_px(1), out.segments[size_t(l)].bbox_px(2),
-                      out.segments[size_t(l)].bbox_px(3),
-                      std::acos(std::min(1.0, std::abs(out.segments[size_t(l)].n_camera.dot(
-                                                  gt_plane[main_plane].normal_camera.cast<double>())))) * 180 / M_PI,
-                      main_plane, w.scene.object_names[size_t(w.scene.surfaces[size_t(main_plane)].object)].c_str());
+                      out.segments[size_t(l)].bbox_px(3), main_deg, main_plane, w.scene.object_names[size_t(w.scene.surfaces[size_t(main_plane)].object)].c_str());
       }
     }
     for (const VisiblePlane& gp : f.planes) {
@@ -422,10 +422,20 @@ double meanNees(const PlaneSegmenterOptions& options) {
   return mean;
 }
 
-double defaultMeanNees() {
-  static const double mean = meanNees(PlaneSegmenterOptions{});
-  return mean;
+// The defaults' figures, scored once for the tests below.
+struct DefaultScores {
+  double mean_nees = 0, off_plane = 0, under = 0;
+};
+const DefaultScores& defaultScores() {
+  static const DefaultScores d = [] {
+    DefaultScores r;
+    scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84, &r.mean_nees, &r.off_plane, &r.under);
+    return r;
+  }();
+  return d;
 }
+
+double defaultMeanNees() { return defaultScores().mean_nees; }
 
 // The crease term (planes.crease_covariance, off by default: the recogniser
 // was calibrated without it) widens the covariance of the narrow strips whose
@@ -480,9 +490,9 @@ TEST(PlaneSegmenter, TheThreeCovarianceOptionsTogetherCalibrateTheMeanNees) {
 TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
   PlaneSegmenterOptions off;
   off.crease_piece_max_px = 0;
-  double off_plane_without = 0, under_without = 0, off_plane_with = 0, under_with = 0;
+  double off_plane_without = 0, under_without = 0;
   scoreAgainstGroundTruth(off, 0.88, 0.84, nullptr, &off_plane_without, &under_without);
-  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84, nullptr, &off_plane_with, &under_with);
+  const double off_plane_with = defaultScores().off_plane, under_with = defaultScores().under;
   EXPECT_LT(off_plane_with, 0.12);
   EXPECT_LT(off_plane_with, 0.5 * off_plane_without);
   EXPECT_LT(under_with, 0.6 * under_without);

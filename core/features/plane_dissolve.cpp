@@ -121,8 +121,8 @@ void PlaneSegmenter::dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegm
     for (int k = 0; k < n_nb; ++k) sharing += share[k] >= opt_.crease_piece_share * total;
     if (explained < opt_.crease_piece_explained * total || sharing < 2) continue;
     // Dissolve: each pixel to the nearest neighbouring plane whose gate takes
-    // it (or to none), summed per coarse cell as the other passes do (the
-    // pixels are in row order, so a cell's come in runs); the piece, now
+    // it (or to none), summed per coarse cell as the other passes do (sorted
+    // by cell: a fine-pass piece's pixels come in row order); the piece, now
     // empty, is dropped by finalFit().
     int cand[10];
     cand[0] = n_nb;

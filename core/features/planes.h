@@ -166,7 +166,7 @@ struct PlaneSegmenterOptions {
   // narrower than a cell (table aprons and legs, shelf boards, door leaves
   // seen edge-on). 0: off (the default: on 7-Scenes it costs ~1 ms a frame
   // and splits more real surfaces, 19 vs 15 in 10 frames; on synthetic
-  // frames it lifts recall from 82 to 85 %, see tests/planes_test.cpp).
+  // frames it lifts recall from 89 to 93 %, see tests/planes_test.cpp).
   int fine_cell_size_px = 0;
   // Crease pieces (plane_dissolve.cpp): a segment under crease_piece_max_px
   // pixels whose pixels are, to crease_piece_explained of them, within the

@@ -66,6 +66,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "(8 stops a door open 20 deg at 3.3 m growing into its wall); 0 = off"},
       {"planes.merge_angle_deg", 5, 0.1, 89, false, "Regions whose normals are within this and whose points fit merge"},
       {"planes.pixel_distance_sigmas", 3, 0.5, 20, false, "A pixel joins a plane within this many sigma of it"},
+      {"planes.normalised_assignment", 0, 0, 1, false,
+       "A pixel within several planes' noise joins the nearest in units of each plane's noise (1) or in metres (0, the default)"},
       {"planes.covariance_inflation", 8, 0.01, 1000, false,
        "Multiplies the independent-pixel (s1, s2, rho) covariance (8: calibrated on synthetic ground truth)"},
       {"planes.crease_covariance", 0, 0, 100, false,

@@ -498,6 +498,25 @@ TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
   EXPECT_LT(under_with, 0.6 * under_without);
 }
 
+// Normalised assignment (planes.normalised_assignment, off by default: a
+// crease's image boundary moves towards the less noisy plane, and 7-Scenes
+// loses 8 % of its intersection lines to occluding ones): a pixel within
+// two planes' gates goes to the one it is nearer in units of that plane's
+// noise, so a table top at 3.6 m seen at a grazing angle (3 mm of noise
+// along its normal) no longer takes the wall's pixels up to 2 cm above it
+// (2 cm of noise). Measured on the same frames: segments on two GT planes
+// 9.5 -> 5.8 %, more than 10 deg off their plane 8.1 -> 5.8 %, mean NEES
+// 9.1 -> 8.1, recall unchanged (89.3 %).
+TEST(PlaneSegmenter, NormalisedAssignmentKeepsWallPixelsOutOfGrazingPlanes) {
+  PlaneSegmenterOptions o;
+  o.normalised_assignment = true;
+  double nees = 0, off_plane = 0, under = 0;
+  scoreAgainstGroundTruth(o, 0.88, 0.84, &nees, &off_plane, &under);
+  EXPECT_LT(under, 0.75 * defaultScores().under);
+  EXPECT_LT(off_plane, defaultScores().off_plane);
+  EXPECT_LT(nees, 0.95 * defaultScores().mean_nees);
+}
+
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   PlaneSegmenterOptions o;
   o.fine_cell_size_px = 8;

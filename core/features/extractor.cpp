@@ -29,6 +29,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.grow_angle_sigmas = p.get("planes.grow_angle_sigmas");
   o.planes.merge_angle_deg = p.get("planes.merge_angle_deg");
   o.planes.pixel_distance_sigmas = p.get("planes.pixel_distance_sigmas");
+  o.planes.normalised_assignment = p.getInt("planes.normalised_assignment") != 0;
   o.planes.covariance_inflation = p.get("planes.covariance_inflation");
   o.planes.robust_cluster_sigmas = p.get("planes.robust_cluster_sigmas");
   o.planes.crease_covariance = p.get("planes.crease_covariance");

@@ -34,13 +34,19 @@ GatePlane gatePlane(const PixelPlane& f) {
 
 struct PixelGate {
   float x[kGateRun], y[kGateRun], z[kGateRun];
-  float best_d2[kGateRun], own_d2[kGateRun], own_var[kGateRun];
+  // The best plane's d^2 and (normalised only) its gate k2 var + floor2; the
+  // own plane's d^2 and var.
+  float best_d2[kGateRun], best_g[kGateRun], own_d2[kGateRun], own_var[kGateRun];
   int32_t best[kGateRun];
   uint32_t passed[kGateRun];  // bit k: plane k's gate takes the pixel
   // For the n <= kGateRun pixels at p (x y z interleaved; NaN z: invalid):
-  // best = the nearest plane with d^2 <= k2 var + floor2 (var = z^2 (a (n.p)^2
-  // + b), the noise along its normal), -1 for none (and for invalid pixels);
-  // own_d2 = d^2 for plane `own` where it passes, else +inf, and own_var its var.
+  // best = the plane with the smallest d^2 (normalised: d^2 over its gate
+  // k2 var + floor2, var = z^2 (a (n.p)^2 + b) the noise along its normal)
+  // among those whose gate takes the pixel (d^2 <= k2 var + floor2), -1 for
+  // none (and for invalid pixels); own_d2 = d^2 for plane `own` where it
+  // passes, else +inf, and own_var its var. The normalised comparison
+  // cross-multiplies, so the loop has no division.
+  template <bool kNormalised>
   void run(const float* p, int n, const GatePlane* planes, int n_planes, float k2, float floor2, int own) {
     const float inf = std::numeric_limits<float>::infinity();
     for (int i = 0; i < kGateRun; ++i) {
@@ -48,7 +54,8 @@ struct PixelGate {
       x[i] = in ? p[3 * i] : 0.f, y[i] = in ? p[3 * i + 1] : 0.f;
       z[i] = in ? p[3 * i + 2] : std::numeric_limits<float>::quiet_NaN();
     }
-    for (int i = 0; i < kGateRun; ++i) best_d2[i] = inf, own_d2[i] = inf, own_var[i] = 0, best[i] = -1, passed[i] = 0;
+    for (int i = 0; i < kGateRun; ++i)
+      best_d2[i] = inf, best_g[i] = 1.f, own_d2[i] = inf, own_var[i] = 0.f, best[i] = -1, passed[i] = 0;
     for (int k = 0; k < n_planes; ++k) {
       const GatePlane f = planes[k];
       for (int i = 0; i < kGateRun; ++i) {
@@ -56,10 +63,13 @@ struct PixelGate {
         const float d = np - f.rho;
         const float d2 = d * d;
         const float var = z[i] * z[i] * (f.a * np * np + f.b);
-        const bool ok = d2 <= k2 * var + floor2;  // false for NaN
-        const bool take = ok && d2 < best_d2[i];  // ties: the first candidate
+        const float gate = k2 * var + floor2;
+        const bool ok = d2 <= gate;  // false for NaN
+        // Ties: the first candidate. (& rather than && keeps the loop branch-free.)
+        const bool take = kNormalised ? ok & (d2 * best_g[i] < best_d2[i] * gate) : ok & (d2 < best_d2[i]);
         passed[i] |= uint32_t(ok) << k;
         best_d2[i] = take ? d2 : best_d2[i];
+        if constexpr (kNormalised) best_g[i] = take ? gate : best_g[i];
         best[i] = take ? k : best[i];
       }
       if (k != own) continue;
@@ -73,6 +83,15 @@ struct PixelGate {
     }
   }
 };
+
+// Pixel i of the last run() goes back to the own plane from the best one
+// unless that is nearer by `bonus` sigma^2: in metres against the own
+// plane's variance, or (normalised) in units of each plane's own gate
+// (own_d2 is +inf when the own plane rejects the pixel).
+bool keepOwn(const PixelGate& gate, int i, float bonus, float k2, float floor2, bool normalised) {
+  if (!normalised) return gate.own_d2[i] - bonus * gate.own_var[i] <= gate.best_d2[i];
+  return k2 * (gate.own_d2[i] / (k2 * gate.own_var[i] + floor2) - gate.best_d2[i] / gate.best_g[i]) <= bonus;
+}
 
 }  // namespace
 
@@ -120,6 +139,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
   const float k2f = float(opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas);
   const float floor2f = float(opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m);
   PixelGate gate;
+  const bool normalised = opt_.normalised_assignment;
   const double cos_parallel = std::cos(2 * opt_.merge_angle_deg * kDegToRad);
   // The pixels no candidate takes are summed per fine cell on the way, for
   // the fine pass (plane_fine.cpp), which then needs no pixel scan of its own.
@@ -191,7 +211,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
           const float* p = cloud.at(u_begin, v);
           for (int u0 = u_begin; u0 < u_end; u0 += kGateRun) {
             const int n = std::min(kGateRun, u_end - u0);
-            gate.run(p + 3 * (u0 - u_begin), n, g, 1, k2f, floor2f, -1);
+            gate.run<false>(p + 3 * (u0 - u_begin), n, g, 1, k2f, floor2f, -1);
             for (int i = 0; i < n; ++i) {
               const float* q = p + 3 * (u0 - u_begin + i);
               if (gate.best[i] >= 0) {
@@ -268,14 +288,15 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
         const float* p = cloud.at(u_begin, v);
         for (int u0 = u_begin; u0 < u_end; u0 += kGateRun) {
           const int n = std::min(kGateRun, u_end - u0);
-          gate.run(p + 3 * (u0 - u_begin), n, g, n_cand, k2f, floor2f, own);
+          if (normalised)
+            gate.run<true>(p + 3 * (u0 - u_begin), n, g, n_cand, k2f, floor2f, own);
+          else
+            gate.run<false>(p + 3 * (u0 - u_begin), n, g, n_cand, k2f, floor2f, own);
           for (int i = 0; i < n; ++i) {
             const float* q = p + 3 * (u0 - u_begin + i);
             int best = gate.best[i];
-            // The own region keeps the pixel unless the other is nearer by
-            // its bonus sigma^2 (own_d2 is +inf when the own plane rejects it).
-            if (best >= 0 && best != own && own >= 0 && bonus[best] > 0 &&
-                gate.own_d2[i] - bonus[best] * gate.own_var[i] <= gate.best_d2[i])
+            // The own region keeps the pixel unless the other is nearer by its bonus.
+            if (best >= 0 && best != own && own >= 0 && bonus[best] > 0 && keepOwn(gate, i, bonus[best], k2f, floor2f, normalised))
               best = own;
             if (best < 0) {
               lab[u0 + i] = -1;

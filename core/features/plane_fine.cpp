@@ -114,6 +114,7 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, PlaneSegmentation* 
     }
   const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
   const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
+  const bool normalised = opt_.normalised_assignment;
   // Cell by cell, plain sums per candidate weighted at their centroid (as in
   // refinePixels()).
   for (int cy = 0; cy < fine_.ny; ++cy)
@@ -131,13 +132,16 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, PlaneSegmentation* 
           if (lab[u] >= 0 || !(p[2] == p[2])) continue;
           const double x = p[0], y = p[1], z = p[2];
           int best = -1;
-          double best_d2 = 0;
+          double best_score = 0;
           for (int i = 0; i < n_cand; ++i) {
             const PixelPlane& f = pixel_planes_[size_t(cand[1 + i])];
             const double np = f.nx * x + f.ny * y + f.nz * z;
             const double d2 = (np - f.rho) * (np - f.rho);
-            if (d2 > k2 * z * z * (f.a * np * np + f.b) + floor2) continue;
-            if (best < 0 || d2 < best_d2) best = i, best_d2 = d2;
+            const double gate = k2 * z * z * (f.a * np * np + f.b) + floor2;
+            if (d2 > gate) continue;
+            // The refinement's rule: nearest in metres, or in units of the gate.
+            const double score = normalised ? d2 / gate : d2;
+            if (best < 0 || score < best_score) best = i, best_score = score;
           }
           if (best < 0) continue;
           lab[u] = cand[1 + best];

@@ -136,9 +136,10 @@ struct PlaneSegmenterOptions {
   int merge_gap_cells = 1;             // regions this many cells apart may merge (0: only touching)
   double pixel_distance_sigmas = 3.0;  // refinement: a pixel joins a plane within this * its sigma_n
   double pixel_distance_floor_m = 0.001;
-  // Which candidate takes a pixel that several gates take: the nearest in
-  // metres (false, the default) or in units of each plane's own gate, d^2 /
-  // (k^2 sigma_n^2 + floor^2) (true). At a crease the planes' noise along
+  // Which candidate takes a pixel that several gates take, in the pixel
+  // refinement and the fine pass: the nearest in metres (false, the default)
+  // or in units of each plane's own gate, d^2 / (k^2 sigma_n^2 + floor^2)
+  // (true; the crease-piece dissolve always uses this one). At a crease the planes' noise along
   // their normals differs by up to 10x (a table top at 3.6 m seen at a
   // grazing angle: ~3 mm; the wall behind it: ~2 cm), and "nearest in
   // metres" gives the table the wall's pixels up to ~2 cm above it (640 px
@@ -149,8 +150,8 @@ struct PlaneSegmenterOptions {
   // image boundary then moves towards the less noisy plane: on 7-Scenes
   // frames 0-999, 8 % fewer plane-plane intersection lines (22 663 -> 20 824)
   // and 7 % more occluding ones, 28 instead of 25 split surfaces in
-  // tests/extractor_test.cpp's 10 frames, and with the fine pass one
-  // synthetic plane fewer.
+  // tests/extractor_test.cpp's 10 frames, and together with the fine pass
+  // a mean NEES of 11.5 instead of 9.2 (recall 92.6 % either way).
   bool normalised_assignment = false;
   // Refinement: for a pixel of a cell grown into a region, another candidate
   // plane must be nearer by this many sigma^2 (squared distance) to take it

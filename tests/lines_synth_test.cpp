@@ -259,18 +259,20 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_LE(percentile(occ_tilt_deg, 0.9), 4.0);          // 1.81 deg
   EXPECT_GE(occ_near, occ_checked * 97 / 100);            // 99.6 %
   EXPECT_LE(median(col_mm), 1.0);                         // 0.1 mm (the plane's own error)
-  // Covariances: medians within a factor 2.5 of the ideal; the tails are
-  // heavy (segments spanning two surfaces bias planes beyond their
+  // Covariances: medians within a factor 2.5 of the ideal (3.5 for the
+  // intersection directions, which the planes' crease term widens: 0.59 ->
+  // 0.43; see LineExtractorOptions::plane_covariance_inflation); the tails
+  // are heavy (segments spanning two surfaces bias planes beyond their
   // covariance), so the share beyond the 99 % bound is only bounded.
-  EXPECT_GT(median(int_dir_nees), 1.39 / 2.5);  // 0.87
+  EXPECT_GT(median(int_dir_nees), 1.39 / 3.5);  // 0.43
   EXPECT_LT(median(int_dir_nees), 1.39 * 2.5);
-  EXPECT_GT(median(int_end_nees), 1.39 / 2.5);  // 1.83
+  EXPECT_GT(median(int_end_nees), 1.39 / 2.5);  // 0.64
   EXPECT_LT(median(int_end_nees), 1.39 * 2.5);
   EXPECT_GT(median(occ_nees_free), 0.45 / 2.5);  // 0.35
   EXPECT_LT(median(occ_nees_free), 0.45 * 2.5);
   EXPECT_LT(beyond99(occ_nees_free, 1), 0.06);      // 2.9 %
-  EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.27
+  EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.25
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
   EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 4.5 %
-  EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 19.7 %
+  EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 5.3 %
 }

@@ -437,41 +437,50 @@ const DefaultScores& defaultScores() {
 
 double defaultMeanNees() { return defaultScores().mean_nees; }
 
-// The crease term (planes.crease_covariance, off by default: the recogniser
-// was calibrated without it) widens the covariance of the narrow strips whose
-// fit moves with the pixels they share with a neighbour: mean NEES 9.2 ->
-// 6.2 on the same frames, the segmentation unchanged.
+// The crease term (planes.crease_covariance, 1 by default) widens the
+// covariance of the narrow strips whose fit moves with the pixels they share
+// with a neighbour: without it the mean NEES on the same frames is 9.1
+// instead of 6.2, the segmentation unchanged.
+double noCreaseMeanNees() {
+  static const double nees = [] {
+    PlaneSegmenterOptions without_crease;
+    without_crease.crease_covariance = 0;
+    return meanNees(without_crease);
+  }();
+  return nees;
+}
+
 TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
-  PlaneSegmenterOptions with_crease;
-  with_crease.crease_covariance = 1;
-  EXPECT_LT(meanNees(with_crease), 0.8 * defaultMeanNees());
+  EXPECT_LT(defaultMeanNees(), 0.8 * noCreaseMeanNees());
 }
 
 // The own-region bonus at creases (planes.crease_own_bonus, off by default:
 // the recogniser was calibrated without it) keeps a narrow strip's pixels
-// from the wall beside it: mean NEES 9.2 -> 6.5 on the same frames (5.0 with
-// the crease term too), the two wall strips' from 170 and 120 to under 10.
+// from the wall beside it: mean NEES 6.2 -> 5.1 on the same frames (9.1 ->
+// 6.5 without the crease term), the two wall strips' from 108 and 54 to
+// under 10.
 TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
   PlaneSegmenterOptions with_bonus;
   with_bonus.crease_own_bonus = 2;
-  EXPECT_LT(meanNees(with_bonus), 0.8 * defaultMeanNees());
+  EXPECT_LT(meanNees(with_bonus), 0.85 * defaultMeanNees());
 }
 
 // The noise-scaled growth angle (planes.grow_angle_sigmas, off by default:
 // on 7-Scenes frames 0-999 it makes 18 % more segments, real sensors' warp
 // being beyond the noise model) stops regions growing round creases the
 // 30 deg test lets through, such as a door open 20 deg at 3.3 m: mean NEES
-// 9.2 -> 7.0 on the same frames, recall unchanged.
+// 6.2 -> 5.1 on the same frames (9.1 -> 7.0 without the crease term),
+// recall unchanged.
 TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
   PlaneSegmenterOptions o;
   o.grow_angle_sigmas = 8;
-  EXPECT_LT(meanNees(o), 0.8 * defaultMeanNees());
+  EXPECT_LT(meanNees(o), 0.85 * defaultMeanNees());
 }
 
 // With all three (the gate, the crease bonus and the crease term) the mean
 // NEES is within the bar, 0.7-1.5 times its 3 degrees of freedom
-// (measured 3.8, recall 89.3 %); they are not the defaults because the
-// recogniser's figures, calibrated without them, fall under two of its bars.
+// (measured 3.8, recall 89.3 %). The crease term is a default; the other two
+// are not, because the recogniser's figures then fall under two of its bars.
 TEST(PlaneSegmenter, TheThreeCovarianceOptionsTogetherCalibrateTheMeanNees) {
   PlaneSegmenterOptions o;
   o.grow_angle_sigmas = 8;
@@ -506,15 +515,19 @@ TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
 // along its normal) no longer takes the wall's pixels up to 2 cm above it
 // (2 cm of noise). Measured on the same frames: segments on two GT planes
 // 9.5 -> 5.8 %, more than 10 deg off their plane 8.1 -> 5.8 %, mean NEES
-// 9.1 -> 8.1, recall unchanged (89.3 %).
+// 9.1 -> 8.1 without the crease term, recall unchanged (89.3 %). With the
+// crease term (the default) the mean is 6.6 against 6.2: the boundary the
+// normalised rule draws leaves the strips fewer pixels the term sees as
+// crease pixels.
 TEST(PlaneSegmenter, NormalisedAssignmentKeepsWallPixelsOutOfGrazingPlanes) {
   PlaneSegmenterOptions o;
   o.normalised_assignment = true;
+  o.crease_covariance = 0;
   double nees = 0, off_plane = 0, under = 0;
   scoreAgainstGroundTruth(o, 0.88, 0.84, &nees, &off_plane, &under);
   EXPECT_LT(under, 0.75 * defaultScores().under);
   EXPECT_LT(off_plane, defaultScores().off_plane);
-  EXPECT_LT(nees, 0.95 * defaultScores().mean_nees);
+  EXPECT_LT(nees, 0.95 * noCreaseMeanNees());
 }
 
 TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {

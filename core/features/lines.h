@@ -145,12 +145,14 @@ struct LineExtractorOptions {
   double extent_percentile = 0.01;            // the extent is the 1st - 99th percentile
   double intersection_gap_px = 12;            // split where the projections leave this gap
   // Applied to PlaneSegment::cov_s1_s2_rho wherever a line is derived from a
-  // plane (snapped edges, intersections, colour edges). The segmenter's
-  // covariance assumes independent pixels and is overconfident (see
-  // planes.h); 2 brings the median NEES of intersection directions and of
-  // snapped endpoints to about their ideal on the synthetic benchmark with
-  // PlaneSegmenterOptions::covariance_inflation = 1. Use 1 when the planes'
-  // covariance is already inflated.
+  // plane (snapped edges, intersections, colour edges). 2 was chosen when the
+  // segmenter's covariance assumed independent pixels; the recogniser's line
+  // terms are tuned with it. With today's plane covariance (inflation 8, the
+  // cluster-robust and crease terms) the median NEES of intersection
+  // directions is 0.43 (2 DoF ideal 1.39) and of snapped endpoints 0.25 (1 DoF:
+  // 0.45) on tests/lines_synth_test.cpp, i.e. conservative; 1 brings them to
+  // 0.87 and 0.51, and the synthetic recognition subsets gain 2 queries, but
+  // one more 7-Scenes unknown is then accepted (29 of 33, under that bar).
   double plane_covariance_inflation = 2.0;
   // Colour edges.
   bool colour_edges = false;

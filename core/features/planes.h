@@ -58,7 +58,7 @@
 //     covariance_inflation, plus a cluster-robust term over the cells and
 //     the border cells' per-segment parts (CR3: residuals over 1 - leverage),
 //     after a refit with Huber weights on the cells' mean residuals, and
-//     optionally a crease term (crease_covariance; plane_fit.cpp).
+//     a crease term (crease_covariance; plane_fit.cpp).
 //
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
 // synthetic 640 x 480 frames with full noise, recall 89 % (86 % within 3 m;
@@ -66,8 +66,8 @@
 // px, normal error median 0.09 deg, offset error median 0.5 mm, 9.5 % of
 // the segments on two planes; covariance median NEES 2.1 (ideal 2.37) with
 // covariance_inflation = 8 plus the cluster-robust term and the cell-level
-// Huber refit, but a tail from under-segmented planes (mean 9.1; best 90 %
-// 2.75; with the crease term 6.2). Timing: see the benchmark (the fine pass
+// Huber refit and the crease term, but a tail from under-segmented planes
+// (mean 6.2; 9.1 without the crease term; best 90 % 2.25). Timing: see the benchmark (the fine pass
 // costs ~1 ms on 7-Scenes, the step split ~0.4 ms, crease pieces ~0.3 ms).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
@@ -246,12 +246,13 @@ struct PlaneSegmenterOptions {
   // candidate plane that meets it at a crease could belong to either, and
   // which ones a segment takes is decided by their noise. The covariance
   // adds crease_covariance * d d^T, d = the change of (s1, s2, rho) were
-  // they left out of the fit (clusterCovariance() in plane_fit.cpp). 0: off,
-  // the default: at 1 the mean NEES on synthetic ground truth falls from 9.4
-  // to 6.4 (tests/planes_test.cpp), but the recogniser, calibrated without
-  // it, then accepts one more 7-Scenes unknown (29 of 33 rejected, under
-  // the bar) and loses 1.7 points in the synthetic "both" subset.
-  double crease_covariance = 0.0;
+  // they left out of the fit (clusterCovariance() in plane_fit.cpp). 1, the
+  // default since the crease pieces are dissolved: the mean NEES on
+  // synthetic ground truth falls from 9.1 to 6.2 (tests/planes_test.cpp),
+  // the segmentation unchanged. (Before the dissolve the recogniser then
+  // accepted one more 7-Scenes unknown; now every recognition bar holds
+  // with it: README, "Features".) 0: off.
+  double crease_covariance = 1.0;
   // Before the covariance, the plane is refitted from its cells with Huber
   // weights: a cell (or a border cell's share) whose mean lies more than this
   // many of its standard errors off the plane is down-weighted (slivers of

@@ -373,8 +373,9 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: the body of the distribution is calibrated (median NEES
-  // 2.12 for an ideal 2.37; mean of the best 90 % 2.75); the mean over all
-  // is not (9.1; 9.4 before the isolated step split and the crease pieces,
+  // 1.92 for an ideal 2.37; mean of the best 90 % 2.25); the mean over all
+  // is not (6.2; 9.1 before the crease term became the default, 9.4 before
+  // the isolated step split and the crease pieces,
   // 10.3 before the sandwich's CR3 correction, 11.6 before the
   // step split took door frames out of their walls, 22.7 before border
   // cells entered the sandwich and the cell-level Huber refit): the tail is

@@ -123,9 +123,10 @@ struct PlaneSegmenterOptions {
   // one ~2.8 times that) plus 5 degrees, whichever is smaller: at 3.3 m a
   // cell's normal is known to ~2.5 degrees, so a door open 20 deg from its
   // wall passes the 30 deg test and the region grows round the crease. 0: off
-  // (the default: at 8, mean NEES 9.2 -> 7.0 on synthetic frames with recall
-  // unchanged, but 18 % more segments on 7-Scenes, whose warp is beyond the
-  // noise model; see tests/planes_test.cpp and the README).
+  // (the default: at 8, mean NEES 6.2 -> 5.1 on synthetic frames with recall
+  // unchanged (9.1 -> 7.0 without the crease term), but 18 % more segments
+  // on 7-Scenes, whose warp is beyond the noise model; see
+  // tests/planes_test.cpp and the README).
   double grow_angle_sigmas = 0.0;
   double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
   // Finally, segments that are neighbours (candidates together in at least
@@ -145,13 +146,15 @@ struct PlaneSegmenterOptions {
   // metres" gives the table the wall's pixels up to ~2 cm above it (640 px
   // of a 4700 px segment there, 0.7 deg of tilt). On tests/planes_test.cpp
   // true takes the segments on two planes from 9.5 to 5.8 % and the mean
-  // NEES from 9.1 to 8.1; the synthetic recognition subsets gain three
-  // queries (one unknown fewer is rejected). It is off because a crease's
+  // NEES from 9.1 to 8.1 without the crease term (with it, the default,
+  // 6.2 -> 6.6); the synthetic recognition subsets gain three queries (one
+  // unknown fewer is rejected; measured without the crease term). It is off because a crease's
   // image boundary then moves towards the less noisy plane: on 7-Scenes
   // frames 0-999, 8 % fewer plane-plane intersection lines (22 663 -> 20 824)
   // and 7 % more occluding ones, 28 instead of 25 split surfaces in
   // tests/extractor_test.cpp's 10 frames, and together with the fine pass
-  // a mean NEES of 11.5 instead of 9.2 (recall 92.6 % either way).
+  // a mean NEES of 11.5 instead of 9.2 (recall 92.6 % either way; both
+  // without the crease term).
   bool normalised_assignment = false;
   // Refinement: for a pixel of a cell grown into a region, another candidate
   // plane must be nearer by this many sigma^2 (squared distance) to take it
@@ -160,7 +163,8 @@ struct PlaneSegmenterOptions {
   // The same against a candidate that meets the own region at a crease (not
   // parallel); 0: the nearest plane takes the pixel there (the default: the
   // recogniser was calibrated with it). 2 keeps narrow strips' pixels out of
-  // the wall beside them: mean NEES 9.4 -> 6.6 on tests/planes_test.cpp.
+  // the wall beside them: mean NEES 6.2 -> 5.1 on tests/planes_test.cpp
+  // (9.1 -> 6.5 without the crease term).
   double crease_own_bonus = 0.0;
   int min_pixels = 500;  // smaller segments are dropped
   // Region split (plane_split.cpp): regions of at least split_min_cells cells

@@ -270,7 +270,11 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_LT(median(int_end_nees), 1.39 * 2.5);
   EXPECT_GT(median(occ_nees_free), 0.45 / 2.5);  // 0.35
   EXPECT_LT(median(occ_nees_free), 0.45 * 2.5);
-  EXPECT_LT(beyond99(occ_nees_free, 1), 0.06);      // 2.9 %
+  EXPECT_LT(beyond99(occ_nees_free, 1), 0.06);      // 2.7 %
+  // An unsnapped edge's end points lie within its depth inliers' extent: a
+  // chain that runs on past a bend got an end point 15 cm off every surface
+  // with a 0.7 mm sigma (NEES 40 000, the mean 39 instead of 1.5).
+  EXPECT_LT(mean(occ_nees_free), 3.0);  // 1.5
   EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.25
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
   EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 4.5 %

@@ -416,7 +416,7 @@ void LineExtractor::fitOccluding(const Piece& piece, const PlaneSegmentation& pl
   }
   double a, b;
   Eigen::Matrix2d cov_ab;
-  if (!fitInverseDepth(c, t, sigma_w, &a, &b, &cov_ab)) return;
+  if (!fitInverseDepth(c, t, sigma_w, &a, &b, &cov_ab, &fit) || fit.s_max - fit.s_min < opt_.min_length_px) return;
   if (finishInverseDepth(c, t, fit, a, b, cov_ab, &line)) out->lines.push_back(line);
 }
 
@@ -474,7 +474,7 @@ bool LineExtractor::planeAgrees(const PlaneSegment& plane, double sigmas) {
 // iteratively reweighted least squares with Tukey's biweight, the scale
 // being the noise model's or the residuals' (MAD), whichever is larger.
 bool LineExtractor::fitInverseDepth(const Eigen::Vector2d& c, const Eigen::Vector2d& t, double sigma_w,
-                                    double* a_out, double* b_out, Eigen::Matrix2d* cov_ab) {
+                                    double* a_out, double* b_out, Eigen::Matrix2d* cov_ab, ImageFit* fit) {
   const size_t N = pts_.size();
   if (N < 3) return false;
   // Start: the medians of the two halves (chain order runs along the line).
@@ -526,11 +526,14 @@ bool LineExtractor::fitInverseDepth(const Eigen::Vector2d& c, const Eigen::Vecto
   if (!(det > 0)) return false;
   a = (sss * sw - ss * ssw) / det;
   b = (n * ssw - ss * sw) / det;
-  double r2 = 0;
+  double r2 = 0, s_lo = fit->s_max, s_hi = fit->s_min;
   for (const Point2& p : pts_) {
     const double s = sOf(p), r = double(p.w) - a - b * s;
-    if (std::abs(r) <= opt_.outlier_sigmas * scale) r2 += r * r;
+    if (std::abs(r) > opt_.outlier_sigmas * scale) continue;
+    r2 += r * r;
+    s_lo = std::min(s_lo, s), s_hi = std::max(s_hi, s);
   }
+  fit->s_min = std::max(fit->s_min, s_lo), fit->s_max = std::min(fit->s_max, s_hi);
   const double sigma = std::max(sigma_w, std::sqrt(r2 / std::max(n - 2, 1.0)));
   Eigen::Matrix2d info;
   info << n, ss, ss, sss;

@@ -253,8 +253,10 @@ class LineExtractor {
   bool fitImageLine(Eigen::Vector2d* c, Eigen::Vector2d* t, ImageFit* fit) const;
   int majorityLabel(double min_fraction) const;
   bool planeAgrees(const PlaneSegment& plane, double sigmas);
+  // Also narrows fit->s_min / s_max to the inliers' extent: past it the
+  // depths do not support the line (it bends, or runs onto another surface).
   bool fitInverseDepth(const Eigen::Vector2d& c, const Eigen::Vector2d& t, double sigma_w, double* a,
-                       double* b, Eigen::Matrix2d* cov_ab);
+                       double* b, Eigen::Matrix2d* cov_ab, ImageFit* fit);
   // Lines from planes and the covariance propagation (lines_planes.cpp).
   template <class DepthAt>
   bool finishImageLine(const Eigen::Vector2d& c, const Eigen::Vector2d& t, const ImageFit& fit, Params x0,

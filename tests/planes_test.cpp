@@ -457,25 +457,28 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
 
 // The own-region bonus at creases (planes.crease_own_bonus, off by default:
 // the recogniser was calibrated without it) keeps a narrow strip's pixels
-// from the wall beside it: mean NEES 6.2 -> 5.1 on the same frames (9.1 ->
-// 6.5 without the crease term), the two wall strips' from 108 and 54 to
-// under 10.
+// from the wall beside it: mean NEES 9.1 -> 6.5 on the same frames, the two
+// wall strips' from 170 and 120 to under 10. Measured with the crease term
+// off, so the test sees the bonus's own effect (with it, the default: 6.2 ->
+// 5.1; the three options together are tested below).
 TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
   PlaneSegmenterOptions with_bonus;
   with_bonus.crease_own_bonus = 2;
-  EXPECT_LT(meanNees(with_bonus), 0.85 * defaultMeanNees());
+  with_bonus.crease_covariance = 0;
+  EXPECT_LT(meanNees(with_bonus), 0.8 * noCreaseMeanNees());
 }
 
 // The noise-scaled growth angle (planes.grow_angle_sigmas, off by default:
 // on 7-Scenes frames 0-999 it makes 18 % more segments, real sensors' warp
 // being beyond the noise model) stops regions growing round creases the
 // 30 deg test lets through, such as a door open 20 deg at 3.3 m: mean NEES
-// 6.2 -> 5.1 on the same frames (9.1 -> 7.0 without the crease term),
-// recall unchanged.
+// 9.1 -> 7.0 on the same frames with the crease term off, as here (6.2 -> 5.1
+// with it), recall unchanged.
 TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
   PlaneSegmenterOptions o;
   o.grow_angle_sigmas = 8;
-  EXPECT_LT(meanNees(o), 0.85 * defaultMeanNees());
+  o.crease_covariance = 0;
+  EXPECT_LT(meanNees(o), 0.8 * noCreaseMeanNees());
 }
 
 // With all three (the gate, the crease bonus and the crease term) the mean

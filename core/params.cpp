@@ -49,6 +49,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Coplanar pieces are not merged through a cell this far (+3 std. errors) behind both: a gap; 0 = off"},
       {"planes.fine_cell_size_px", 0, 0, 64, true,
        "Second pass over unclaimed pixels with cells this size (narrow surfaces; 8 finds table aprons, ~1 ms); 0 = off"},
+      {"planes.fine_max_tilt_deg", 3, 0, 90, false,
+       "Fine pass: a region whose normal's standard error exceeds this is no segment (a strip of far wall fits any "
+       "tilt); 0 = off"},
       {"planes.step_seed_sigmas", 3, 0, 20, false,
        "Step split: 4 px blocks this many std. errors off a large segment's plane seed a part a step proud of it "
        "(a door frame at 3.5 m); 0 = off"},

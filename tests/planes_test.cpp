@@ -540,6 +540,23 @@ TEST(PlaneSegmenter, TheFinePassFindsNarrowSurfaces) {
   scoreAgainstGroundTruth(o, 0.92, 0.92);
 }
 
+// The fine pass's tilt gate (planes.fine_max_tilt_deg, 3 deg): a fine region
+// whose normal is not determined by its pixels (a strip of wall a few cm
+// wide at 3.5-4.6 m, within the noise of any tilt) makes no segment.
+// Measured on the same frames with the fine pass: segments more than 10 deg
+// off the plane they mostly lie on 29 of 181 (16.0 %) without the gate, 21
+// of 173 (12.1 %) with it, recall 92.6 % either way.
+TEST(PlaneSegmenter, TheFinePassTiltGateDropsUndeterminedStrips) {
+  PlaneSegmenterOptions gated;
+  gated.fine_cell_size_px = 8;
+  PlaneSegmenterOptions ungated = gated;
+  ungated.fine_max_tilt_deg = 0;
+  double off_gated = 0, off_ungated = 0;
+  scoreAgainstGroundTruth(gated, 0.92, 0.92, nullptr, &off_gated);
+  scoreAgainstGroundTruth(ungated, 0.92, 0.92, nullptr, &off_ungated);
+  EXPECT_LT(off_gated, 0.85 * off_ungated);
+}
+
 // A wall 3.4 m away facing the camera with a door-frame jamb 10 px wide and
 // 2 cm proud of it: one pixel's noise there is 2 cm, so only the step split
 // (4 x 4 px block means) finds the jamb, and only with its other colour.

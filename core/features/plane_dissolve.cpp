@@ -51,6 +51,14 @@ void PlaneSegmenter::dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegm
   for (size_t c = 0; c < cells; ++c)
     for (int k = 1; k <= cell_candidates_[10 * c]; ++k)
       piece_cell_list_[size_t(piece_cell_fill_[size_t(cell_candidates_[10 * c + k])]++)] = int(c);
+  // Whether candidate s took pixels of coarse cell c in the refinement
+  // (cell_used_'s slot bits; later passes only take pixels from it).
+  auto tookPixels = [&](int c, int s) {
+    const int* cand = &cell_candidates_[10 * size_t(c)];
+    for (int k = 1; k <= cand[0]; ++k)
+      if (cand[k] == s) return (cell_used_[size_t(c)] >> (k - 1) & 1) != 0;
+    return false;
+  };
   for (size_t si = 0; si < S; ++si) {
     const int s = int(si);
     if (!isPiece(si)) continue;
@@ -76,6 +84,7 @@ void PlaneSegmenter::dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegm
     if (coarse && n_nb < 2) continue;
     // Its pixels.
     piece_pixels_.clear();
+    int last_considered = s;  // consider() is idempotent: skip runs of one neighbour
     auto scan = [&](int u0, int v0, int u1, int v1) {  // inclusive, within its box
       for (int v = std::max(v0, ws.v0); v <= std::min(v1, ws.v1); ++v) {
         const int32_t* lab = labels + size_t(v) * W;
@@ -86,13 +95,14 @@ void PlaneSegmenter::dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegm
           if (coarse) continue;
           const int n[4] = {u > 0 ? i - 1 : -1, u + 1 < W ? i + 1 : -1, v > 0 ? i - W : -1, v + 1 < H ? i + W : -1};
           for (int j : n)
-            if (j >= 0) consider(labels[j]);
+            if (j >= 0 && labels[j] != s && labels[j] != last_considered) consider(last_considered = labels[j]);
         }
       }
     };
     if (coarse) {
       for (int a = piece_cell_start_[si]; a < piece_cell_start_[si + 1]; ++a) {
         const int c = piece_cell_list_[size_t(a)], cx = c % coarse_.nx, cy = c / coarse_.nx;
+        if (!tookPixels(c, s)) continue;  // none of its pixels there
         scan(cx * C, cy * C, cx + 1 == coarse_.nx ? W - 1 : cx * C + C - 1, cy + 1 == coarse_.ny ? H - 1 : cy * C + C - 1);
       }
     } else {
@@ -104,8 +114,12 @@ void PlaneSegmenter::dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegm
     // one wall is that wall's neighbour, not its part).
     int explained = 0, share[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     const int total = int(piece_pixels_.size());
+    // Most candidates are no piece: stop as soon as more pixels than the
+    // test allows fit none of the planes (the decision is the same).
+    const double min_explained = opt_.crease_piece_explained * total;
+    int unexplained = 0;
     piece_best_.resize(piece_pixels_.size());
-    for (size_t a = 0; a < piece_pixels_.size(); ++a) {
+    for (size_t a = 0; a < piece_pixels_.size() && total - unexplained >= min_explained; ++a) {
       const int i = piece_pixels_[a];
       const float* p = cloud.at(i % W, i / W);
       int best = -1;
@@ -115,11 +129,14 @@ void PlaneSegmenter::dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegm
         if (r <= best_r) best_r = r, best = k;
       }
       piece_best_[a] = int8_t(best);
-      if (best >= 0) ++explained, ++share[best];
+      if (best >= 0)
+        ++explained, ++share[best];
+      else
+        ++unexplained;
     }
     int sharing = 0;
     for (int k = 0; k < n_nb; ++k) sharing += share[k] >= opt_.crease_piece_share * total;
-    if (explained < opt_.crease_piece_explained * total || sharing < 2) continue;
+    if (explained < min_explained || sharing < 2) continue;
     // Dissolve: each pixel to the nearest neighbouring plane whose gate takes
     // it (or to none), summed per coarse cell as the other passes do (sorted
     // by cell: a fine-pass piece's pixels come in row order); the piece, now

@@ -51,6 +51,7 @@ void PlaneSegmenterOptions::Check() const {
   need(fine_cell_size_px == 0 || cell_size_px % fine_cell_size_px == 0,
        "fine_cell_size_px must divide cell_size_px");
   need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
+  need(fine_max_tilt_deg >= 0 && fine_max_tilt_deg <= 90, "fine_max_tilt_deg must be in [0, 90]");
   need(step_seed_sigmas >= 0 && step_grow_sigmas > 0 && (step_seed_sigmas == 0 || step_grow_sigmas <= step_seed_sigmas) &&
            step_min_segment_px >= 0 && step_max_part_fraction > 0 && step_max_part_fraction <= 1,
        "step_seed_sigmas >= 0, 0 < step_grow_sigmas <= step_seed_sigmas, step_min_segment_px >= 0 and "

@@ -41,7 +41,9 @@
 //  3b. Optional fine pass (plane_fine.cpp, fine_cell_size_px): the pixels no
 //     segment took (and those of segments too small to keep) are tiled
 //     again with 8 px cells and grown, merged and assigned the same way:
-//     surfaces narrower than a cell (table aprons and legs, shelf boards).
+//     surfaces narrower than a cell (table aprons and legs, shelf boards);
+//     a region whose normal its pixels do not fix (fine_max_tilt_deg) makes
+//     no segment.
 //  3c. Crease pieces (plane_dissolve.cpp, crease_piece_max_px): at 3-4.5 m
 //     a cell over a crease is within 3 sigma of some plane between the two
 //     surfaces, and a few such cells make a small segment 30-80 deg off
@@ -200,6 +202,13 @@ struct PlaneSegmenterOptions {
   double crease_piece_explained = 0.9;
   double crease_piece_share = 0.2;
   double fine_min_valid_fraction = 0.5;
+  // A fine-pass region becomes a candidate segment only when its normal's
+  // standard error (independent pixels, about its narrower in-plane axis) is
+  // within this: at 3.5-4.6 m a strip of wall a few cm wide fits a plane
+  // 30-80 deg off the wall as well as the wall's. 0: off. (On synthetic
+  // frames with the fine pass: segments more than 10 deg off their plane
+  // 16.0 % -> 12.1 %, recall unchanged at 92.6 %.)
+  double fine_max_tilt_deg = 3.0;
   // Step split (plane_step.cpp): within a segment of at least
   // step_min_segment_px pixels, 4 x 4 px blocks whose mean lies off the
   // segment's plane by more than step_seed_sigmas of their own standard

@@ -81,6 +81,10 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   std::map<LineType, int> count;
   int frames = 0, snapped = 0, unmapped = 0, parallel = 0, occ_checked = 0, occ_near = 0;
   std::vector<double> int_dir_deg, int_pos_mm, int_dir_nees, int_end_nees;
+  // Direction NEES of the lines whose two planes' normals are both within
+  // their 99 % bound of the GT normal (2 DoF NEES <= 9.21), and of the rest:
+  // does the propagation hold where its input does?
+  std::vector<double> int_dir_nees_planes_ok, int_dir_nees_planes_off;
   std::vector<double> occ_mm, occ_snapped_mm, occ_free_mm, occ_tilt_deg, occ_nees_snapped, occ_nees_free,
       col_mm;
   // Every place of the building, looking along its own yaw and 0.6 rad to
@@ -153,6 +157,14 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
         const Eigen::Matrix<double, 3, 2> B = directionTangentBasis(l);
         const Eigen::Vector2d delta = B.transpose() * d_gt / l.direction_camera.dot(d_gt);
         int_dir_nees.push_back(delta.dot(l.cov_direction_rad2.inverse() * delta));
+        auto normalNees = [](const PlaneSegment& seg, const Eigen::Vector3d& n_gt) {
+          const Eigen::Vector3d n_F = seg.R_camera_segment.transpose() * n_gt;  // ~ (s1, s2, 1)
+          const Eigen::Vector2d e(n_F.x() / n_F.z(), n_F.y() / n_F.z());
+          return e.dot(seg.cov_s1_s2_rho.topLeftCorner<2, 2>().inverse() * e);
+        };
+        const bool planes_ok = normalNees(planes.segments[size_t(l.segment_a)], na) <= 9.21 &&
+                               normalNees(planes.segments[size_t(l.segment_b)], nb) <= 9.21;
+        (planes_ok ? int_dir_nees_planes_ok : int_dir_nees_planes_off).push_back(int_dir_nees.back());
         // Endpoints across the GT line (their position along it is not known).
         Eigen::Matrix3d M;
         M.row(0) = na.transpose(), M.row(1) = nb.transpose(), M.row(2) = d_gt.transpose();
@@ -226,6 +238,11 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
       mean(int_dir_nees), median(int_dir_nees), 100 * beyond99(int_dir_nees, 2), mean(int_end_nees),
       median(int_end_nees), 100 * beyond99(int_end_nees, 2));
   std::printf(
+      "  direction NEES of the %zu lines whose two planes' normals are within their 99 %% bound: mean %.2f "
+      "median %.2f; of the %zu others: mean %.1f median %.2f\n",
+      int_dir_nees_planes_ok.size(), mean(int_dir_nees_planes_ok), median(int_dir_nees_planes_ok),
+      int_dir_nees_planes_off.size(), mean(int_dir_nees_planes_off), median(int_dir_nees_planes_off));
+  std::printf(
       "occluding: endpoint to the true surface median %.1f mm p90 %.1f mm (snapped %.1f / %.1f, "
       "unsnapped %.1f / %.1f); direction out of that plane median %.2f deg p90 %.2f deg; on the near "
       "side %.1f %% of %d\n",
@@ -279,4 +296,12 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
   EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 4.5 %
   EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 5.3 %
+  // The lines' tail is their planes': where both planes' normals are within
+  // their 99 % bound (79 % of the lines) the direction NEES is well inside
+  // the 2-DoF bar (mean 0.68, median 0.36: the factor 2 on the
+  // planes' covariance, plane_covariance_inflation, is conservative there);
+  // the other 21 % have mean 17.6. Fixing the mean is the planes' job.
+  EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 269 vs 70
+  EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.68
+  EXPECT_GT(median(int_dir_nees_planes_ok), 1.39 / 6);                         // 0.36
 }

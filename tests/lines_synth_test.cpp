@@ -85,6 +85,11 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   // their 99 % bound of the GT normal (2 DoF NEES <= 9.21), and of the rest:
   // does the propagation hold where its input does?
   std::vector<double> int_dir_nees_planes_ok, int_dir_nees_planes_off;
+  auto normalNees = [](const PlaneSegment& seg, const Eigen::Vector3d& n_gt) {  // 2 DoF, of (s1, s2)
+    const Eigen::Vector3d n_F = seg.R_camera_segment.transpose() * n_gt;         // ~ (s1, s2, 1)
+    const Eigen::Vector2d e(n_F.x() / n_F.z(), n_F.y() / n_F.z());
+    return e.dot(seg.cov_s1_s2_rho.topLeftCorner<2, 2>().inverse() * e);
+  };
   std::vector<double> occ_mm, occ_snapped_mm, occ_free_mm, occ_tilt_deg, occ_nees_snapped, occ_nees_free,
       col_mm;
   // Every place of the building, looking along its own yaw and 0.6 rad to
@@ -157,11 +162,6 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
         const Eigen::Matrix<double, 3, 2> B = directionTangentBasis(l);
         const Eigen::Vector2d delta = B.transpose() * d_gt / l.direction_camera.dot(d_gt);
         int_dir_nees.push_back(delta.dot(l.cov_direction_rad2.inverse() * delta));
-        auto normalNees = [](const PlaneSegment& seg, const Eigen::Vector3d& n_gt) {
-          const Eigen::Vector3d n_F = seg.R_camera_segment.transpose() * n_gt;  // ~ (s1, s2, 1)
-          const Eigen::Vector2d e(n_F.x() / n_F.z(), n_F.y() / n_F.z());
-          return e.dot(seg.cov_s1_s2_rho.topLeftCorner<2, 2>().inverse() * e);
-        };
         const bool planes_ok = normalNees(planes.segments[size_t(l.segment_a)], na) <= 9.21 &&
                                normalNees(planes.segments[size_t(l.segment_b)], nb) <= 9.21;
         (planes_ok ? int_dir_nees_planes_ok : int_dir_nees_planes_off).push_back(int_dir_nees.back());

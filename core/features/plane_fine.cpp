@@ -74,14 +74,10 @@ void PlaneSegmenter::finePass(const OrganizedCloud& cloud, PlaneSegmentation* ou
   for (size_t r = first_region; r < region_parent_.size(); ++r) {
     region_segment_[r] = -1;
     if (findRoot(int(r)) != int(r) || region_sums_[r].n < 0.5 * opt_.min_pixels) continue;
-    if (fine_max_tilt_rad > 0) {
-      // Its normal's standard error about its narrower in-plane axis (as the
-      // grow_angle_sigmas test's): a strip a few cm wide at 4 m fits any tilt.
-      const Fit& f = region_fit_[r];
-      const double tilt_rad =
-          sigmaAlong(f.centroid, f.n) / std::sqrt(std::max(region_sums_[r].n * f.lambda_mid, 1e-12));
-      if (tilt_rad > fine_max_tilt_rad) continue;
-    }
+    // A region whose pixels do not fix its normal (a strip a few cm wide at 4 m fits any tilt).
+    const Fit& f = region_fit_[r];
+    if (fine_max_tilt_rad > 0 && normalStdErrRad(sigmaAlong(f.centroid, f.n), region_sums_[r].n, f) > fine_max_tilt_rad)
+      continue;
     region_segment_[r] = int(seg_fit_.size());
     seg_fit_.push_back(region_fit_[r]);
     Weighted w;

@@ -313,7 +313,7 @@ void PlaneSegmenter::growRegions(CellGrid& g) {
         const double sigma = sigmaAlong(fc.centroid, fr.n);
         if (opt_.grow_angle_sigmas > 0 && colour) {
           // The cell normal's standard error about its narrower in-plane axis.
-          const double tilt_rad = sigma / std::sqrt(std::max(g.sums[k].n * fc.lambda_mid, 1e-12));
+          const double tilt_rad = normalStdErrRad(sigma, g.sums[k].n, fc);
           const double max_rad = std::min(opt_.grow_angle_sigmas * tilt_rad + kGrowAngleFloorDeg * kDegToRad,
                                           opt_.grow_max_angle_deg * kDegToRad);
           if (fr.n.dot(fc.n) < std::cos(max_rad)) continue;

@@ -79,6 +79,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <Eigen/StdVector>
 #include <cstdint>
 #include <opencv2/core.hpp>
@@ -392,6 +393,12 @@ class PlaneSegmenter {
   void fitSegment(int s, PlaneSegment* seg);
   bool mergeCoplanar(PlaneSegmentation* out);  // true when segments merged (labels then need seg_remap_)
   double sigmaAlong(const Eigen::Vector3d& p, const Eigen::Vector3d& n) const;
+  // Standard error (rad) of the normal of a fit to `count` independent
+  // points with noise sigma_n along it, about its narrower in-plane axis
+  // (the grow_angle_sigmas test, the fine pass's fine_max_tilt_deg).
+  static double normalStdErrRad(double sigma_n, double count, const Fit& f) {
+    return sigma_n / std::sqrt(std::max(count * f.lambda_mid, 1e-12));
+  }
   // A cell whose points lie, on average, well behind both planes: the two
   // are seen through a gap there (two cabinets with the wall between them),
   // not one surface behind an occluder. Merging does not bridge such cells.

@@ -2,7 +2,8 @@
 // user of `facet features` relies on -- one segment per physical surface,
 // an outline per segment, both kinds of line, and a JSON that says the same.
 // Debugging: FACET_EXTRACT_DEBUG=1 lists each split pair;
-// FACET_EXTRACT_FINE_CELL=8 runs with the planes' fine pass on.
+// FACET_PLANES_SET="planes.fine_cell_size_px=8" runs with those registry values
+// (options_from_env.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +15,7 @@
 #include "core/features/overlay.h"
 #include "core/recording.h"
 #include "maps/features_json.h"
+#include "options_from_env.h"
 #include "test_support.h"
 
 using namespace facet;
@@ -66,8 +68,7 @@ Tally extract(const std::string& rel, int count, int step) {
   if (!fs::exists(dir)) return r;
   auto rec = openRecording(dir);
   const BackProjector bp(rec->calibration());
-  FeatureExtractorOptions opt;
-  if (const char* f = std::getenv("FACET_EXTRACT_FINE_CELL")) opt.planes.fine_cell_size_px = std::atoi(f);
+  const FeatureExtractorOptions opt = test::featureOptionsFromEnv();  // the defaults, or FACET_PLANES_SET's
   FeatureExtractor ex(rec->calibration().depth, opt);
   OrganizedCloud cloud;
   FrameFeatures f;
@@ -103,7 +104,7 @@ TEST(FeatureExtractor, SevenScenesSurfacesAreOneSegmentEach) {
   // A "split surface" is a pair of touching segments within 3 deg and 2 cm
   // (+ 1.5 sigma_z) of one plane: mostly one wall, floor or cabinet front in
   // two, though a few are real steps of 1-2 cm (a door in its frame).
-  // Measured 15 over these 10 frames (1.5 per frame among 54 segments); the
+  // Measured 25 over these 10 frames (2.5 per frame among 53 segments); the
   // bound holds that, so a regression shows. Real 7-Scenes depth has
   // low-frequency distortion beyond the noise model, which is what splits them.
   EXPECT_LE(r.split, r.frames * 5 / 2);
@@ -130,8 +131,7 @@ TEST(FeatureExtractor, JsonAndOverlaySayWhatWasFound) {
   if (!fs::exists(dir)) GTEST_SKIP() << dir << " is absent";
   auto rec = openRecording(dir);
   const BackProjector bp(rec->calibration());
-  FeatureExtractorOptions opt;
-  if (const char* f = std::getenv("FACET_EXTRACT_FINE_CELL")) opt.planes.fine_cell_size_px = std::atoi(f);
+  const FeatureExtractorOptions opt = test::featureOptionsFromEnv();  // the defaults, or FACET_PLANES_SET's
   FeatureExtractor ex(rec->calibration().depth, opt);
   OrganizedCloud cloud;
   FrameFeatures f;

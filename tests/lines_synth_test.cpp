@@ -17,6 +17,7 @@
 #include "core/point_cloud.h"
 #include "core/synth/dataset.h"
 #include "core/synth/sensor.h"
+#include "options_from_env.h"
 #include "synth_world.h"
 #include "test_stats.h"
 
@@ -69,7 +70,7 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   const test::SynthWorld& w = test::synthWorld();
   synth::SensorModel s;  // 640 x 480, full noise
   const BackProjector bp(calibrationFor(s.K, s.depth_units_per_m));
-  PlaneSegmenter seg(s.K);
+  PlaneSegmenter seg(s.K, featureOptionsFromEnv().planes);  // the defaults, or FACET_PLANES_SET's
   LineExtractorOptions with_colour;
   with_colour.colour_edges = true;
   LineExtractor lx(s.K), lxc(s.K, with_colour);

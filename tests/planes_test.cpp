@@ -19,6 +19,7 @@
 #include "core/synth/building.h"
 #include "core/synth/dataset.h"
 #include "core/synth/sensor.h"
+#include "options_from_env.h"
 #include "plane_diagnostics.h"
 #include "synth_world.h"
 #include "test_stats.h"
@@ -299,6 +300,14 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
           return out.labels.at<int32_t>(v, u) == best && own(u, v);
         });
         const test::PlaneRefit all = test::refitPlane(cloud, noise, p.n_camera, n_gt, own);
+        const test::PlaneRefit whole = test::refitPlane(cloud, noise, p.n_camera, n_gt, [&](int u, int v) {
+          return out.labels.at<int32_t>(v, u) == best;
+        });
+        const test::PlaneRefit foreign = test::refitPlane(cloud, noise, p.n_camera, n_gt, [&](int u, int v) {
+          return out.labels.at<int32_t>(v, u) == best && !own(u, v);
+        });
+        std::printf("    whole segment (%d px) TLS %.2f, inverse depth %.2f deg; its %d foreign px\n", whole.pixels, whole.tls_err_deg,
+                    whole.inverse_depth_err_deg, foreign.pixels);
         int elsewhere = 0, unlabelled = 0;  // of the surface's valid pixels
         for (int v = 0; v < s.K.height; ++v)
           for (int u = 0; u < s.K.width; ++u) {
@@ -412,7 +421,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
 // at 3.1 m; without the fine pass also table aprons and legs and a sofa
 // side. The bounds hold what is achieved, so a regression shows.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
-  scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84);
+  // The defaults, or FACET_PLANES_SET's values (options_from_env.h).
+  scoreAgainstGroundTruth(test::featureOptionsFromEnv().planes, 0.88, 0.84);
 }
 
 // The mean NEES of a scoring with these options (same bounds as the

@@ -64,9 +64,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Segments under this many pixels across a crease (90 % of their pixels within the noise of two larger "
        "neighbouring planes that meet them at an angle, each taking 20 %) are dissolved into those; 0 = off"},
       {"planes.grow_max_angle_deg", 30, 1, 89, false, "Region growing: a cell's normal within this of the region's"},
-      {"planes.grow_angle_sigmas", 0, 0, 100, false,
+      {"planes.grow_angle_sigmas", 8, 0, 100, false,
        "Region growing: a cell's normal also within this many of its standard errors (+5 deg) of the region's "
-       "(8 stops a door open 20 deg at 3.3 m growing into its wall); 0 = off"},
+       "(8, the default, stops a door open 20 deg at 3.3 m growing into its wall); 0 = off"},
       {"planes.merge_angle_deg", 5, 0.1, 89, false, "Regions whose normals are within this and whose points fit merge"},
       {"planes.pixel_distance_sigmas", 3, 0.5, 20, false, "A pixel joins a plane within this many sigma of it"},
       {"planes.normalised_assignment", 0, 0, 1, false,
@@ -75,8 +75,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Multiplies the independent-pixel (s1, s2, rho) covariance (8: calibrated on synthetic ground truth)"},
       {"planes.crease_covariance", 1, 0, 100, false,
        "Adds this times d d^T to a plane's covariance, d = its fit's change without its crease pixels (1 widens the covariance of strips between creases; 0 = off)"},
-      {"planes.crease_own_bonus", 0, 0, 100, false,
-       "At a crease a pixel stays with its cell's region unless the other plane is nearer by this many sigma^2 (0 = the nearest plane; 2 keeps narrow strips whole)"},
+      {"planes.crease_own_bonus", 0.5, 0, 100, false,
+       "At a crease a pixel stays with its cell's region unless the other plane is nearer by this many sigma^2 (0 = the nearest plane; 0.5 keeps narrow strips' pixels out of the wall beside them)"},
       {"planes.robust_cluster_sigmas", 3, 0, 100, false,
        "Final refit: cells whose mean is more than this many standard errors off the plane weigh less; 0 = off"},
       {"planes.disparity_sigma_px", 0.07, 0.001, 2, false,

@@ -234,8 +234,8 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
       median(int_dir_deg), percentile(int_dir_deg, 0.9), median(int_pos_mm), percentile(int_pos_mm, 0.9),
       n_int, int_dir_deg.size(), unmapped, parallel);
   std::printf(
-      "  NEES (2 DoF: mean 2, median 1.39, 1 %% beyond 9.21): direction mean %.1f median %.2f, %.1f %% "
-      "beyond; endpoint across the line mean %.1f median %.2f, %.1f %% beyond\n",
+      "  NEES (2 DoF: mean 2, median 1.39, 1 %% beyond 9.21): direction mean %.2f median %.2f, %.1f %% "
+      "beyond; endpoint across the line mean %.2f median %.2f, %.1f %% beyond\n",
       mean(int_dir_nees), median(int_dir_nees), 100 * beyond99(int_dir_nees, 2), mean(int_end_nees),
       median(int_end_nees), 100 * beyond99(int_end_nees, 2));
   std::printf(

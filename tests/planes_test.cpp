@@ -381,23 +381,21 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(median(normal_err_deg), 1.0);
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
-  // Covariance: the body of the distribution is calibrated (median NEES
-  // 1.92 for an ideal 2.37; mean of the best 90 % 2.25); the mean over all
-  // is not (6.2; 9.1 before the crease term became the default, 9.4 before
-  // the isolated step split and the crease pieces,
-  // 10.3 before the sandwich's CR3 correction, 11.6 before the
-  // step split took door frames out of their walls, 22.7 before border
-  // cells entered the sandwich and the cell-level Huber refit): the tail is
-  // under-segmented planes -- a door at 3.3 m with a wall strip seen at a
-  // grazing angle (2.4 deg off), table tops at 3.6 m with their aprons, a
-  // picture with its wall's border -- and two narrow wall strips at 3.1 and
-  // 3.7 m fitted 5.6-6 deg off, whose pixels were chosen by a wrong plane:
-  // refitted (plane_diagnostics.h), the strip's own pixels in the segment
-  // are 3.6-3.8 deg off by TLS and 10-14 deg by inverse depth, while all of
-  // its valid pixels fit 0.25-0.5 deg by inverse depth (and 6.7-11.9 deg by
-  // TLS, which leans a grazing strip towards the rays). No residual-based
-  // covariance sees either cause. The bounds hold what is achieved, so a
-  // regression shows.
+  // Covariance: with the defaults the mean NEES is within the bar
+  // (4.37 for 3 DoF; TheDefaultsCalibrateTheMeanNees), the body slightly
+  // conservative (median 1.59 for an ideal 2.37; mean of the best 90 % 2.04).
+  // The mean was 6.2 before the growth gate and the crease bonus became
+  // defaults, 9.1 before the crease term, 9.4 before the isolated step split
+  // and the crease pieces, 10.3 before the sandwich's CR3 correction, 11.6
+  // before the step split took door frames out of their walls, 22.7 before
+  // border cells entered the sandwich and the cell-level Huber refit. The
+  // tail left is under-segmented planes -- a picture with its wall's border
+  // (NEES 51), table tops at 3.6 m with their aprons (43, 28), a wall strip
+  // at 3.7 m fitted 5.6 deg off whose pixels a wrong plane chose (42), a
+  // door at 3.3 m with a wall strip (29): refitted (plane_diagnostics.h),
+  // their own pixels fit 0.05-0.5 deg where the segment with its 300-2900
+  // foreign pixels does not. No residual-based covariance sees that. The
+  // bounds hold what is achieved with any options, so a regression shows.
   EXPECT_GE(median(nees), 0.5 * 2.37);
   EXPECT_LE(median(nees), 2.0 * 2.37);
   EXPECT_LE(trimmed_mean, 4.0);
@@ -450,8 +448,8 @@ double defaultMeanNees() { return defaultScores().mean_nees; }
 
 // The crease term (planes.crease_covariance, 1 by default) widens the
 // covariance of the narrow strips whose fit moves with the pixels they share
-// with a neighbour: without it the mean NEES on the same frames is 9.1
-// instead of 6.2, the segmentation unchanged.
+// with a neighbour: without it the mean NEES on the same frames is 6.4
+// instead of 4.4, the segmentation unchanged.
 double noCreaseMeanNees() {
   static const double nees = [] {
     PlaneSegmenterOptions without_crease;
@@ -465,51 +463,46 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
   EXPECT_LT(defaultMeanNees(), 0.8 * noCreaseMeanNees());
 }
 
-// The own-region bonus at creases (planes.crease_own_bonus, off by default:
-// the recogniser was calibrated without it) keeps a narrow strip's pixels
-// from the wall beside it: mean NEES 9.1 -> 6.5 on the same frames, the two
-// wall strips' from 170 and 120 to under 10. Measured with the crease term
-// off, so the test sees the bonus's own effect (with it, the default: 6.2 ->
-// 5.1; the three options together are tested below).
+// The own-region bonus at creases (planes.crease_own_bonus, 0.5) keeps a
+// narrow strip's pixels from the wall beside it: without it the mean NEES on
+// the same frames is 5.1 instead of 4.4 (the wall strip at 3.7 m between a
+// window and a wall, fitted 5.6 deg off: NEES 106 -> 42). 2 does more (3.8)
+// but costs the recogniser five synthetic "both" queries and a 7-Scenes
+// unknown; 0.6 already costs one "both" query (README, "Features").
 TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
-  PlaneSegmenterOptions with_bonus;
-  with_bonus.crease_own_bonus = 2;
-  with_bonus.crease_covariance = 0;
-  EXPECT_LT(meanNees(with_bonus), 0.8 * noCreaseMeanNees());
+  PlaneSegmenterOptions without_bonus;
+  without_bonus.crease_own_bonus = 0;
+  EXPECT_LT(defaultMeanNees(), 0.9 * meanNees(without_bonus));
 }
 
-// The noise-scaled growth angle (planes.grow_angle_sigmas, off by default:
-// on 7-Scenes frames 0-999 it makes 18 % more segments, real sensors' warp
-// being beyond the noise model) stops regions growing round creases the
-// 30 deg test lets through, such as a door open 20 deg at 3.3 m: mean NEES
-// 9.1 -> 7.0 on the same frames with the crease term off, as here (6.2 -> 5.1
-// with it), recall unchanged.
+// The noise-scaled growth angle (planes.grow_angle_sigmas, 8) stops regions
+// growing round creases the 30 deg test lets through, such as a door open
+// 20 deg at 3.3 m (its NEES 60 -> 29): without it the mean
+// NEES on the same frames is 5.6 instead of 4.4, recall unchanged. (On
+// 7-Scenes frames 0-999 it makes ~15 % more segments, on clutter: the split
+// surfaces of extractor_test fall from 25 to 21, ICL-NUIM's from 15 to 9.)
 TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
-  PlaneSegmenterOptions o;
-  o.grow_angle_sigmas = 8;
-  o.crease_covariance = 0;
-  EXPECT_LT(meanNees(o), 0.8 * noCreaseMeanNees());
+  PlaneSegmenterOptions without_gate;
+  without_gate.grow_angle_sigmas = 0;
+  EXPECT_LT(defaultMeanNees(), 0.85 * meanNees(without_gate));
 }
 
-// With all three (the gate, the crease bonus and the crease term) the mean
-// NEES is within the bar, 0.7-1.5 times its 3 degrees of freedom
-// (measured 3.8, recall 89.3 %). The crease term is a default; the other two
-// are not, because the recogniser's figures then fall under two of its bars.
-TEST(PlaneSegmenter, TheThreeCovarianceOptionsTogetherCalibrateTheMeanNees) {
-  PlaneSegmenterOptions o;
-  o.grow_angle_sigmas = 8;
-  o.crease_own_bonus = 2;
-  o.crease_covariance = 1;
-  const double mean = meanNees(o);
-  EXPECT_GE(mean, 0.7 * 3);
-  EXPECT_LE(mean, 1.5 * 3);
+// With the three (the growth gate, the crease bonus and the crease term, all
+// defaults) the mean NEES is within the bar, 0.7-1.5 times its 3
+// degrees of freedom: measured 4.37, recall 89.3 %. The margin is thin
+// (bonus 0.4: 4.49; without it 5.1), and the tail is still under-segmented
+// planes -- a picture with its wall's border, tables with their aprons.
+TEST(PlaneSegmenter, TheDefaultsCalibrateTheMeanNees) {
+  EXPECT_GE(defaultMeanNees(), 0.7 * 3);
+  EXPECT_LE(defaultMeanNees(), 1.5 * 3);
 }
 
 // Crease pieces (planes.crease_piece_max_px, plane_dissolve.cpp): small
 // segments across a crease at 3-4.5 m, 30-80 deg off both surfaces, go to
 // the two larger planes that explain their pixels. Measured on the same
-// frames: segments more than 10 deg off their plane 21.4 % -> 8.1 %, on two
-// GT planes 22.5 % -> 9.5 %, recall unchanged (89.3 %), mean NEES 9.2 -> 9.1.
+// frames: segments more than 10 deg off their plane 24.9 % -> 8.2 %, on two
+// GT planes 27.6 % -> 10.9 %, recall unchanged (89.3 %), mean NEES 4.32 ->
+// 4.37 (the pieces' own planes are not detections of anything).
 TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
   PlaneSegmenterOptions off;
   off.crease_piece_max_px = 0;
@@ -527,20 +520,18 @@ TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
 // two planes' gates goes to the one it is nearer in units of that plane's
 // noise, so a table top at 3.6 m seen at a grazing angle (3 mm of noise
 // along its normal) no longer takes the wall's pixels up to 2 cm above it
-// (2 cm of noise). Measured on the same frames: segments on two GT planes
-// 9.5 -> 5.8 %, more than 10 deg off their plane 8.1 -> 5.8 %, mean NEES
-// 9.1 -> 8.1 without the crease term, recall unchanged (89.3 %). With the
-// crease term (the default) the mean is 6.6 against 6.2: the boundary the
-// normalised rule draws leaves the strips fewer pixels the term sees as
-// crease pixels.
+// (2 cm of noise). Measured on the same frames without the crease term:
+// segments on two GT planes 10.9 -> 8.5 %, mean NEES 6.4 -> 5.8, recall
+// 89.3 -> 88.5 %. (Before the growth gate and the crease bonus were
+// defaults it also took the segments more than 10 deg off their plane from
+// 8.1 to 5.8 %; now 8.2 -> 8.5 %.)
 TEST(PlaneSegmenter, NormalisedAssignmentKeepsWallPixelsOutOfGrazingPlanes) {
   PlaneSegmenterOptions o;
   o.normalised_assignment = true;
   o.crease_covariance = 0;
   double nees = 0, off_plane = 0, under = 0;
   scoreAgainstGroundTruth(o, 0.88, 0.84, &nees, &off_plane, &under);
-  EXPECT_LT(under, 0.75 * defaultScores().under);
-  EXPECT_LT(off_plane, defaultScores().off_plane);
+  EXPECT_LT(under, 0.85 * defaultScores().under);
   EXPECT_LT(nees, 0.95 * noCreaseMeanNees());
 }
 

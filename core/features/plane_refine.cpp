@@ -245,9 +245,9 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
         for (int i = 0; i < n_cand; ++i)
           if (cand[1 + i] == s_home) home = i;
       }
-      // At a crease (a candidate not parallel to the own region) the nearest
-      // plane is the default; crease_own_bonus > 0 keeps the pixel with the
-      // own region there too: in the band where both planes are within the
+      // At a crease (a candidate not parallel to the own region)
+      // crease_own_bonus (0.5 by default; 0: the nearest plane) keeps the
+      // pixel with the own region too: in the band where both planes are within the
       // noise, "nearest" hands out pixels by their noise, and a narrow strip
       // then keeps only the pixels whose noise agrees with a plane tilted
       // towards its neighbour (two wall strips at 3.1-3.7 m lost 22 % and

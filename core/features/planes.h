@@ -65,12 +65,13 @@
 // Measured (tests/planes_test.cpp, bench/features_bench.cpp): on 13
 // synthetic 640 x 480 frames with full noise, recall 89 % (86 % within 3 m;
 // with the fine pass 93 % and 94 %) of the ground-truth planes with >= 2000
-// px, normal error median 0.09 deg, offset error median 0.5 mm, 9.5 % of
-// the segments on two planes; covariance median NEES 2.1 (ideal 2.37) with
-// covariance_inflation = 8 plus the cluster-robust term and the cell-level
-// Huber refit and the crease term, but a tail from under-segmented planes
-// (mean 6.2; 9.1 without the crease term; best 90 % 2.25). Timing: see the benchmark (the fine pass
-// costs ~1 ms on 7-Scenes, the step split ~0.4 ms, crease pieces ~0.3 ms).
+// px, normal error median 0.09 deg, offset error median 0.5 mm, 10.9 % of
+// the segments on two planes; covariance mean NEES 4.4 (3 DoF: bar 2.1-4.5;
+// median 1.6, ideal 2.37) with covariance_inflation = 8 plus the
+// cluster-robust term, the cell-level Huber refit and the crease term, the
+// growth gate and the crease bonus; the tail is under-segmented planes
+// (best 90 % 2.0). Timing: see the benchmark (the fine pass costs ~1 ms on
+// 7-Scenes, the step split ~0.4 ms, crease pieces ~0.3 ms).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the
@@ -125,12 +126,13 @@ struct PlaneSegmenterOptions {
   // error (independent points; the depth error's correlation makes the true
   // one ~2.8 times that) plus 5 degrees, whichever is smaller: at 3.3 m a
   // cell's normal is known to ~2.5 degrees, so a door open 20 deg from its
-  // wall passes the 30 deg test and the region grows round the crease. 0: off
-  // (the default: at 8, mean NEES 6.2 -> 5.1 on synthetic frames with recall
-  // unchanged (9.1 -> 7.0 without the crease term), but 18 % more segments
-  // on 7-Scenes, whose warp is beyond the noise model; see
-  // tests/planes_test.cpp and the README).
-  double grow_angle_sigmas = 0.0;
+  // wall passes the 30 deg test and the region grows round the crease. 0:
+  // off. At 8 (the default) the mean NEES on synthetic frames is 4.4 instead
+  // of 5.6 with recall unchanged (tests/planes_test.cpp); on 7-Scenes ~15 %
+  // more segments, on clutter (real warp is beyond the noise model), while
+  // the split surfaces of tests/extractor_test.cpp fall (25 -> 21; ICL-NUIM
+  // 15 -> 9) and the recogniser's figures hold or gain (README, "Features").
+  double grow_angle_sigmas = 8.0;
   double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
   // Finally, segments that are neighbours (candidates together in at least
   // merge_min_shared_cells cells' 3 x 3 neighbourhoods), parallel within
@@ -164,11 +166,12 @@ struct PlaneSegmenterOptions {
   // (see refinePixels()); 0: always the nearest candidate plane.
   double own_region_bonus = 2.0;
   // The same against a candidate that meets the own region at a crease (not
-  // parallel); 0: the nearest plane takes the pixel there (the default: the
-  // recogniser was calibrated with it). 2 keeps narrow strips' pixels out of
-  // the wall beside them: mean NEES 6.2 -> 5.1 on tests/planes_test.cpp
-  // (9.1 -> 6.5 without the crease term).
-  double crease_own_bonus = 0.0;
+  // parallel); 0: the nearest plane takes the pixel there. 0.5 (the default)
+  // keeps narrow strips' pixels out of the wall beside them: mean NEES 5.1 ->
+  // 4.4 on tests/planes_test.cpp (a wall strip at 3.7 m: 106 -> 42). 2 does
+  // more (3.8) but costs the recogniser five synthetic "both" queries and a
+  // 7-Scenes unknown, 0.6 already one "both" query.
+  double crease_own_bonus = 0.5;
   int min_pixels = 500;  // smaller segments are dropped
   // Region split (plane_split.cpp): regions of at least split_min_cells cells
   // are refitted robustly over their cells' means; connected groups of at

@@ -467,8 +467,9 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
 // narrow strip's pixels from the wall beside it: without it the mean NEES on
 // the same frames is 5.1 instead of 4.4 (the wall strip at 3.7 m between a
 // window and a wall, fitted 5.6 deg off: NEES 106 -> 42). 2 does more (3.8)
-// but costs the recogniser five synthetic "both" queries and a 7-Scenes
-// unknown; 0.6 already costs one "both" query (README, "Features").
+// but costs the recogniser three synthetic "both" queries (88.6 %) and two
+// 7-Scenes unknowns (28/33); 0.6 already costs one "both" query (README,
+// "Features").
 TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
   PlaneSegmenterOptions without_bonus;
   without_bonus.crease_own_bonus = 0;
@@ -479,8 +480,9 @@ TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
 // growing round creases the 30 deg test lets through, such as a door open
 // 20 deg at 3.3 m (its NEES 60 -> 29): without it the mean
 // NEES on the same frames is 5.6 instead of 4.4, recall unchanged. (On
-// 7-Scenes frames 0-999 it makes ~15 % more segments, on clutter: the split
-// surfaces of extractor_test fall from 25 to 21, ICL-NUIM's from 15 to 9.)
+// 7-Scenes frames 0-999 it alone makes 18 % more segments, on clutter, and
+// the split surfaces of extractor_test fall from 25 to 21, ICL-NUIM's from
+// 15 to 9; with the bonus 13 %, 20 and 12.)
 TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
   PlaneSegmenterOptions without_gate;
   without_gate.grow_angle_sigmas = 0;

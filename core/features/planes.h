@@ -128,10 +128,11 @@ struct PlaneSegmenterOptions {
   // cell's normal is known to ~2.5 degrees, so a door open 20 deg from its
   // wall passes the 30 deg test and the region grows round the crease. 0:
   // off. At 8 (the default) the mean NEES on synthetic frames is 4.4 instead
-  // of 5.6 with recall unchanged (tests/planes_test.cpp); on 7-Scenes ~15 %
-  // more segments, on clutter (real warp is beyond the noise model), while
-  // the split surfaces of tests/extractor_test.cpp fall (25 -> 21; ICL-NUIM
-  // 15 -> 9) and the recogniser's figures hold or gain (README, "Features").
+  // of 5.6 with recall unchanged (tests/planes_test.cpp); on 7-Scenes 13 %
+  // more segments (18 % without the crease bonus), on clutter (real warp is
+  // beyond the noise model), while the split surfaces of
+  // tests/extractor_test.cpp fall (25 -> 20; ICL-NUIM 15 -> 12) and the
+  // recogniser's figures hold or gain (README, "Features").
   double grow_angle_sigmas = 8.0;
   double merge_angle_deg = 5.0;        // merging regions: normals within this, points fitting each other
   // Finally, segments that are neighbours (candidates together in at least
@@ -169,8 +170,8 @@ struct PlaneSegmenterOptions {
   // parallel); 0: the nearest plane takes the pixel there. 0.5 (the default)
   // keeps narrow strips' pixels out of the wall beside them: mean NEES 5.1 ->
   // 4.4 on tests/planes_test.cpp (a wall strip at 3.7 m: 106 -> 42). 2 does
-  // more (3.8) but costs the recogniser five synthetic "both" queries and a
-  // 7-Scenes unknown, 0.6 already one "both" query.
+  // more (3.8) but costs the recogniser three synthetic "both" queries and
+  // two 7-Scenes unknowns, 0.6 already one "both" query.
   double crease_own_bonus = 0.5;
   int min_pixels = 500;  // smaller segments are dropped
   // Region split (plane_split.cpp): regions of at least split_min_cells cells

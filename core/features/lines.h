@@ -85,18 +85,19 @@
 // longest kept), this adds creases and colour edges, plane snapping, and
 // covariances that shrink with support.
 //
-// Measured (tests/lines_test.cpp: 39 synthetic 640 x 480 views, full Kinect
-// noise): per frame 18 occluding edges (25 % snapped) and 12 intersections;
-// intersection direction error median 0.14 deg, p90 1.7 deg, endpoints
-// median 2.2 mm (p90 16 mm) off the true crease; occluding endpoints median
-// 1.0 mm (p90 5.3 mm) off the true surface, snapped ones 0.4 mm; 99.6 % on
-// the near side. Median NEES near their ideal (direction 0.87 for 2 DoF,
-// unsnapped endpoints 0.35 for 1 DoF), but the tails are heavy where the
-// segmentation is wrong: 20 % of intersection directions exceed the 99 %
-// bound. bench/features_bench.cpp, one thread, shared 2-core machine:
-// 2.6 ms per 7-Scenes frame, 2.1 ms synthetic (planes computed beforehand;
-// FastLineDetector, 2-D only, takes 2x as long); planes and lines together
-// 7.6 ms per 7-Scenes frame.
+// Measured (tests/lines_synth_test.cpp: 39 synthetic 640 x 480 views, full
+// Kinect noise, the planes' defaults of 2026-12-24): per frame 18.6
+// occluding edges (26 % snapped) and 9.9 intersections; intersection
+// direction error median 0.08 deg, p90 1.2 deg, endpoints median 1.5 mm (p90
+// 13 mm) off the true crease; occluding endpoints median 1.0 mm (p90 5.1 mm)
+// off the true surface, snapped ones 0.4 mm; 99.6 % on the near side.
+// Intersection direction NEES mean 3.0 (2 DoF), median 0.43: the 78 % of
+// lines whose planes are within their 99 % bound have mean 0.62 (the factor
+// plane_covariance_inflation makes them conservative), the rest 11.7 -- the
+// planes' tail; occluding endpoints' NEES along the surface normal mean 1.5
+// unsnapped (1 DoF). bench/features_bench.cpp, one thread, shared 2-core
+// machine: 2.0-2.2 ms per 7-Scenes frame on a normal day (planes computed
+// beforehand; FastLineDetector, 2-D only, takes 2x as long).
 #pragma once
 
 #include <Eigen/Core>

@@ -27,6 +27,9 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_EQ(r.planes.normalised_assignment, d.planes.normalised_assignment);
   EXPECT_EQ(r.planes.crease_piece_max_px, d.planes.crease_piece_max_px);
   EXPECT_DOUBLE_EQ(r.planes.grow_angle_sigmas, d.planes.grow_angle_sigmas);
+  EXPECT_DOUBLE_EQ(r.planes.crease_own_bonus, d.planes.crease_own_bonus);
+  EXPECT_DOUBLE_EQ(r.planes.crease_covariance, d.planes.crease_covariance);
+  EXPECT_DOUBLE_EQ(r.planes.fine_max_tilt_deg, d.planes.fine_max_tilt_deg);
   EXPECT_DOUBLE_EQ(r.planes.noise.disparity_sigma_px, d.planes.noise.disparity_sigma_px);
   EXPECT_EQ(r.outlines, d.outlines);
   EXPECT_DOUBLE_EQ(r.outline.simplify_px, d.outline.simplify_px);

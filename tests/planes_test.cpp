@@ -303,11 +303,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
         const test::PlaneRefit whole = test::refitPlane(cloud, noise, p.n_camera, n_gt, [&](int u, int v) {
           return out.labels.at<int32_t>(v, u) == best;
         });
-        const test::PlaneRefit foreign = test::refitPlane(cloud, noise, p.n_camera, n_gt, [&](int u, int v) {
-          return out.labels.at<int32_t>(v, u) == best && !own(u, v);
-        });
         std::printf("    whole segment (%d px) TLS %.2f, inverse depth %.2f deg; its %d foreign px\n", whole.pixels, whole.tls_err_deg,
-                    whole.inverse_depth_err_deg, foreign.pixels);
+                    whole.inverse_depth_err_deg, whole.pixels - sel.pixels);
         int elsewhere = 0, unlabelled = 0;  // of the surface's valid pixels
         for (int v = 0; v < s.K.height; ++v)
           for (int u = 0; u < s.K.width; ++u) {
@@ -533,7 +530,7 @@ TEST(PlaneSegmenter, NormalisedAssignmentKeepsWallPixelsOutOfGrazingPlanes) {
   o.crease_covariance = 0;
   double nees = 0, off_plane = 0, under = 0;
   scoreAgainstGroundTruth(o, 0.88, 0.84, &nees, &off_plane, &under);
-  EXPECT_LT(under, 0.85 * defaultScores().under);
+  EXPECT_LT(under, 0.8 * defaultScores().under);
   EXPECT_LT(nees, 0.95 * noCreaseMeanNees());
 }
 

@@ -102,7 +102,10 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
     const synth::SensorFrame f = synth::renderSensorFrame(
         w.scene, w.bvh, synth::cameraPose(pl.position_m, yaw, pl.pitch_rad), s, uint64_t(100 + view), 2);
     bp.run(f.depth_raw, &cloud);
-    seg.run(cloud, &planes);
+    // With the colour image, as FeatureExtractor runs it: the step split
+    // (a bookcase back 2 cm proud of its wall) needs colour and is off
+    // without it, so these figures would not be the pipeline's planes.
+    seg.run(cloud, std::getenv("FACET_PLANES_NO_COLOUR") ? cv::Mat() : f.color_bgr, &planes);
     cv::cvtColor(f.color_bgr, gray, cv::COLOR_BGR2GRAY);
     lx.run(cloud, planes, gray, &out);
     lxc.run(cloud, planes, gray, &out_c);
@@ -110,14 +113,20 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
     std::map<int, synth::VisiblePlane> gt;
     for (const synth::VisiblePlane& p : f.planes) gt[p.surface] = p;
     // Coplanar GT surfaces (a wall split round a door) are one plane: each
-    // surface maps to the first of its plane's surfaces.
+    // surface maps to the first of its plane's surfaces. Coplanar means the
+    // same plane to float precision (0.1 deg, 0.5 mm): surfaces a few mm
+    // apart (a monitor's screen and its bezel, 3.5 mm; faces of furniture
+    // parts 2-5 mm apart) are distinct planes, which segments near the camera
+    // resolve to a tenth of a mm: scored against the wrong one of them, a
+    // correct crease read as 5 mm (15 sigma) off. (With 5 mm, as before, the
+    // across-line NEES mean was 3.88 instead of 3.10.)
     std::map<int, int> group;
     for (const synth::VisiblePlane& p : f.planes) {
       group[p.surface] = p.surface;
       for (const synth::VisiblePlane& q : f.planes) {
         if (q.surface >= p.surface) break;
-        if (p.normal_camera.dot(q.normal_camera) > std::cos(0.5 * M_PI / 180) &&
-            std::abs(p.offset_m - q.offset_m) < 0.005) {
+        if (p.normal_camera.dot(q.normal_camera) > std::cos(0.1 * M_PI / 180) &&
+            std::abs(p.offset_m - q.offset_m) < 0.0005) {
           group[p.surface] = group[q.surface];
           break;
         }
@@ -176,6 +185,16 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
           const Eigen::Vector2d e = P.transpose() * (p - o);
           int_pos_mm.push_back(1e3 * e.norm());
           int_end_nees.push_back(e.dot((P.transpose() * C * P).inverse() * e));
+        }
+        // FACET_LINES_NEES=1: each crease's NEES and its planes, to find the tail.
+        if (std::getenv("FACET_LINES_NEES")) {
+          const PlaneSegment &A = planes.segments[size_t(l.segment_a)], &B = planes.segments[size_t(l.segment_b)];
+          std::printf("crease view %d: direction NEES %.1f, ends %.1f %.1f (%.1f %.1f mm); planes %d px %.2f deg "
+                      "off (NEES %.1f), %d px %.2f deg off (NEES %.1f), z %.2f m\n",
+                      view, int_dir_nees.back(), int_end_nees[int_end_nees.size() - 2], int_end_nees.back(),
+                      int_pos_mm[int_pos_mm.size() - 2], int_pos_mm.back(), A.pixel_count, angleDeg(A.n_camera, na),
+                      normalNees(A, na), B.pixel_count, angleDeg(B.n_camera, nb), normalNees(B, nb),
+                      0.5 * (l.p0_camera_m.z() + l.p1_camera_m.z()));
         }
       } else if (l.type == LineType::kOccluding) {
         snapped += l.segment_a >= 0;
@@ -260,21 +279,21 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
 
   // What is achieved (see the printout), with margins, so a regression fails.
   ASSERT_EQ(frames, 39);
-  EXPECT_GE(count[LineType::kOccluding], 12 * frames);    // measured 18.1 per frame
-  EXPECT_GE(count[LineType::kIntersection], 8 * frames);  // 12.1
-  EXPECT_GE(count[LineType::kColour], 15 * frames);       // 26.6
-  EXPECT_GE(snapped, count[LineType::kOccluding] / 6);    // 25 %
-  ASSERT_GT(int_dir_deg.size(), 200u);                    // 355
-  EXPECT_LE(median(int_dir_deg), 0.3);                    // 0.14 deg
-  EXPECT_LE(percentile(int_dir_deg, 0.9), 3.0);           // 1.70 deg
-  EXPECT_LE(median(int_pos_mm), 4.0);                     // 2.2 mm
-  EXPECT_LE(percentile(int_pos_mm, 0.9), 30.0);           // 15.7 mm
-  EXPECT_LE(parallel, n_int / 8);                         // 34 of 470
+  EXPECT_GE(count[LineType::kOccluding], 12 * frames);    // measured 18.6 per frame
+  EXPECT_GE(count[LineType::kIntersection], 8 * frames);  // 9.9
+  EXPECT_GE(count[LineType::kColour], 15 * frames);       // 27.7
+  EXPECT_GE(snapped, count[LineType::kOccluding] / 6);    // 26 %
+  ASSERT_GT(int_dir_deg.size(), 200u);                    // 345
+  EXPECT_LE(median(int_dir_deg), 0.3);                    // 0.08 deg
+  EXPECT_LE(percentile(int_dir_deg, 0.9), 3.0);           // 1.21 deg
+  EXPECT_LE(median(int_pos_mm), 4.0);                     // 1.4 mm
+  EXPECT_LE(percentile(int_pos_mm, 0.9), 30.0);           // 13.3 mm
+  EXPECT_LE(parallel, n_int / 8);                         // 5 of 385
   EXPECT_LE(median(occ_mm), 2.0);                         // 1.0 mm
-  EXPECT_LE(percentile(occ_mm, 0.9), 10.0);               // 5.3 mm
+  EXPECT_LE(percentile(occ_mm, 0.9), 10.0);               // 5.1 mm
   EXPECT_LE(median(occ_snapped_mm), 1.0);                 // 0.4 mm
   EXPECT_LE(median(occ_tilt_deg), 0.6);                   // 0.27 deg
-  EXPECT_LE(percentile(occ_tilt_deg, 0.9), 4.0);          // 1.81 deg
+  EXPECT_LE(percentile(occ_tilt_deg, 0.9), 4.0);          // 1.74 deg
   EXPECT_GE(occ_near, occ_checked * 97 / 100);            // 99.6 %
   EXPECT_LE(median(col_mm), 1.0);                         // 0.1 mm (the plane's own error)
   // Covariances: medians within a factor 2.5 of the ideal (3.5 for the
@@ -284,7 +303,7 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   // covariance), so the share beyond the 99 % bound is only bounded.
   EXPECT_GT(median(int_dir_nees), 1.39 / 3.5);  // 0.43
   EXPECT_LT(median(int_dir_nees), 1.39 * 2.5);
-  EXPECT_GT(median(int_end_nees), 1.39 / 2.5);  // 0.64
+  EXPECT_GT(median(int_end_nees), 1.39 / 2.5);  // 0.59
   EXPECT_LT(median(int_end_nees), 1.39 * 2.5);
   EXPECT_GT(median(occ_nees_free), 0.45 / 2.5);  // 0.35
   EXPECT_LT(median(occ_nees_free), 0.45 * 2.5);
@@ -295,14 +314,23 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_LT(mean(occ_nees_free), 3.0);  // 1.5
   EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.25
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
-  EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 4.5 %
-  EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 5.3 %
+  EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 3.0 %
+  EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 4.3 %
   // The lines' tail is their planes': where both planes' normals are within
   // their 99 % bound (79 % of the lines) the direction NEES is well inside
-  // the 2-DoF bar (mean 0.68, median 0.36: the factor 2 on the
+  // the 2-DoF bar (mean 0.60, median 0.36: the factor 2 on the
   // planes' covariance, plane_covariance_inflation, is conservative there);
-  // the other 21 % have mean 17.6. Fixing the mean is the planes' job.
-  EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 269 vs 70
-  EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.68
+  // the other 21 % have mean 11.8. Fixing the mean is the planes' job.
+  EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 273 vs 72
+  EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.60
+  // The bar, mean NEES within 0.7-1.5 times the degrees of freedom
+  // (1.4-3 for 2 DoF). The direction meets it (2.93, little margin: the
+  // wall + bookcase back segments of views 4 and 17 alone add 1.5 to the
+  // sum's mean); across the line the mean is 3.10, over it, and bounded here
+  // only against regression.
+  EXPECT_GT(mean(int_dir_nees), 0.7 * 2);
+  EXPECT_LT(mean(int_dir_nees), 1.5 * 2);  // 2.93
+  EXPECT_GT(mean(int_end_nees), 0.7 * 2);
+  EXPECT_LT(mean(int_end_nees), 3.5);  // 3.10
   EXPECT_GT(median(int_dir_nees_planes_ok), 1.39 / 6);                         // 0.36
 }

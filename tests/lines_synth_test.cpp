@@ -70,10 +70,11 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   const test::SynthWorld& w = test::synthWorld();
   synth::SensorModel s;  // 640 x 480, full noise
   const BackProjector bp(calibrationFor(s.K, s.depth_units_per_m));
-  PlaneSegmenter seg(s.K, featureOptionsFromEnv().planes);  // the defaults, or FACET_PLANES_SET's
-  LineExtractorOptions with_colour;
+  const features::FeatureExtractorOptions options = featureOptionsFromEnv();  // the defaults, or FACET_PLANES_SET's
+  PlaneSegmenter seg(s.K, options.planes);
+  LineExtractorOptions with_colour = options.lines;
   with_colour.colour_edges = true;
-  LineExtractor lx(s.K), lxc(s.K, with_colour);
+  LineExtractor lx(s.K, options.lines), lxc(s.K, with_colour);
   OrganizedCloud cloud;
   PlaneSegmentation planes;
   LineSet out, out_c;

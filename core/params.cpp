@@ -57,6 +57,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "(a door frame at 3.5 m); 0 = off"},
       {"planes.step_colour_step", 16, 0, 255, false,
        "Step split: a part's mean colour must differ from its surroundings' by this (8-bit, any channel)"},
+      {"planes.step_smooth_se_m", 0.004, 0, 1, false,
+       "Step split: blocks whose mean is this uncertain (m) seed and grow parts by their 3 x 3 blocks' mean "
+       "(a bookcase back 2 cm from its wall at 4 m); 0 = off"},
       {"planes.step_isolated", 1, 0, 1, false,
        "Step split of parts enclosed by other segments (a bookcase back between its shelves): by offset and colour "
        "against the segment up to 36 px away; 0 = off"},

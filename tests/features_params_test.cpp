@@ -24,6 +24,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_DOUBLE_EQ(r.planes.step_seed_sigmas, d.planes.step_seed_sigmas);
   EXPECT_DOUBLE_EQ(r.planes.step_colour_step, d.planes.step_colour_step);
   EXPECT_EQ(r.planes.step_isolated, d.planes.step_isolated);
+  EXPECT_DOUBLE_EQ(r.planes.step_smooth_se_m, d.planes.step_smooth_se_m);
   EXPECT_EQ(r.planes.normalised_assignment, d.planes.normalised_assignment);
   EXPECT_EQ(r.planes.crease_piece_max_px, d.planes.crease_piece_max_px);
   EXPECT_DOUBLE_EQ(r.planes.grow_angle_sigmas, d.planes.grow_angle_sigmas);

@@ -120,7 +120,8 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
     // parts 2-5 mm apart) are distinct planes, which segments near the camera
     // resolve to a tenth of a mm: scored against the wrong one of them, a
     // correct crease read as 5 mm (15 sigma) off. (With 5 mm, as before, the
-    // across-line NEES mean was 3.88 instead of 3.10.)
+    // across-line NEES mean was 3.88 instead of 3.10, before the step
+    // smoothing.)
     std::map<int, int> group;
     for (const synth::VisiblePlane& p : f.planes) {
       group[p.surface] = p.surface;
@@ -287,14 +288,14 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   ASSERT_GT(int_dir_deg.size(), 200u);                    // 345
   EXPECT_LE(median(int_dir_deg), 0.3);                    // 0.08 deg
   EXPECT_LE(percentile(int_dir_deg, 0.9), 3.0);           // 1.21 deg
-  EXPECT_LE(median(int_pos_mm), 4.0);                     // 1.4 mm
-  EXPECT_LE(percentile(int_pos_mm, 0.9), 30.0);           // 13.3 mm
-  EXPECT_LE(parallel, n_int / 8);                         // 5 of 385
+  EXPECT_LE(median(int_pos_mm), 4.0);                     // 1.3 mm
+  EXPECT_LE(percentile(int_pos_mm, 0.9), 30.0);           // 12.1 mm
+  EXPECT_LE(parallel, n_int / 8);                         // 4 of 385
   EXPECT_LE(median(occ_mm), 2.0);                         // 1.0 mm
   EXPECT_LE(percentile(occ_mm, 0.9), 10.0);               // 5.1 mm
   EXPECT_LE(median(occ_snapped_mm), 1.0);                 // 0.4 mm
   EXPECT_LE(median(occ_tilt_deg), 0.6);                   // 0.27 deg
-  EXPECT_LE(percentile(occ_tilt_deg, 0.9), 4.0);          // 1.74 deg
+  EXPECT_LE(percentile(occ_tilt_deg, 0.9), 4.0);          // 1.71 deg
   EXPECT_GE(occ_near, occ_checked * 97 / 100);            // 99.6 %
   EXPECT_LE(median(col_mm), 1.0);                         // 0.1 mm (the plane's own error)
   // Covariances: medians within a factor 2.5 of the ideal (3.5 for the
@@ -315,23 +316,24 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_LT(mean(occ_nees_free), 3.0);  // 1.5
   EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.25
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
-  EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 3.0 %
+  EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 2.9 %
   EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 4.3 %
   // The lines' tail is their planes': where both planes' normals are within
-  // their 99 % bound (79 % of the lines) the direction NEES is well inside
-  // the 2-DoF bar (mean 0.60, median 0.36: the factor 2 on the
+  // their 99 % bound (82 % of the lines) the direction NEES is well inside
+  // the 2-DoF bar (mean 0.62, median 0.36: the factor 2 on the
   // planes' covariance, plane_covariance_inflation, is conservative there);
-  // the other 21 % have mean 11.8. Fixing the mean is the planes' job.
-  EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 273 vs 72
-  EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.60
+  // the other 18 % have mean 12.5. Fixing the mean is the planes' job.
+  EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 282 vs 64
+  EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.62
   // The bar, mean NEES within 0.7-1.5 times the degrees of freedom
-  // (1.4-3 for 2 DoF). The direction meets it (2.93, little margin: the
-  // wall + bookcase back segments of views 4 and 17 alone add 1.5 to the
-  // sum's mean); across the line the mean is 3.10, over it, and bounded here
-  // only against regression.
+  // (1.4-3 for 2 DoF), holds for both, with little margin: 2.81 for the
+  // direction, 2.92 across the line (2.93 and 3.10 before far step parts,
+  // planes.step_smooth_se_m). The wall + bookcase back segments of views 4
+  // and 17 (2 cm apart at 3.6-4 m, one segment each) alone add 1.5 to the
+  // direction's mean.
   EXPECT_GT(mean(int_dir_nees), 0.7 * 2);
-  EXPECT_LT(mean(int_dir_nees), 1.5 * 2);  // 2.93
+  EXPECT_LT(mean(int_dir_nees), 1.5 * 2);  // 2.81
   EXPECT_GT(mean(int_end_nees), 0.7 * 2);
-  EXPECT_LT(mean(int_end_nees), 3.5);  // 3.10
+  EXPECT_LT(mean(int_end_nees), 1.5 * 2);  // 2.92
   EXPECT_GT(median(int_dir_nees_planes_ok), 1.39 / 6);                         // 0.36
 }

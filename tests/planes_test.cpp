@@ -67,7 +67,7 @@ TEST(DepthNoise, SigmaGrowsWithDepthSquaredAndCovarianceIsConsistent) {
 // they mostly lie on, and on two GT planes.
 void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_recall, double min_recall_near,
                              double* mean_nees = nullptr, double* off_plane_share = nullptr,
-                             double* under_share = nullptr) {
+                             double* under_share = nullptr, double* over_share = nullptr) {
   const World& w = world();
   SensorModel s;  // 640 x 480, full noise
   const RgbdCalibration calib = calibrationOf(s);
@@ -379,9 +379,10 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: with the defaults the mean NEES is within the bar
-  // (4.37 for 3 DoF; TheDefaultsCalibrateTheMeanNees), the body slightly
-  // conservative (median 1.59 for an ideal 2.37; mean of the best 90 % 2.04).
-  // The mean was 6.2 before the growth gate and the crease bonus became
+  // (4.30 for 3 DoF; TheDefaultsCalibrateTheMeanNees), the body slightly
+  // conservative (median 1.51 for an ideal 2.37; mean of the best 90 % 2.02).
+  // The mean was 4.37 before far blocks' step seeds went by their
+  // neighbourhood, 6.2 before the growth gate and the crease bonus became
   // defaults, 9.1 before the crease term, 9.4 before the isolated step split
   // and the crease pieces, 10.3 before the sandwich's CR3 correction, 11.6
   // before the step split took door frames out of their walls, 22.7 before
@@ -401,6 +402,7 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   if (mean_nees) *mean_nees = nees_mean;
   if (off_plane_share) *off_plane_share = double(off_plane) / std::max(segments_total, 1);
   if (under_share) *under_share = double(under) / std::max(segments_total, 1);
+  if (over_share) *over_share = double(over) / std::max(gt_total, 1);
 }
 
 // The bar is 95 %. Measured over 13 places with the defaults: 89.3 %
@@ -430,12 +432,12 @@ double meanNees(const PlaneSegmenterOptions& options) {
 
 // The defaults' figures, scored once for the tests below.
 struct DefaultScores {
-  double mean_nees = 0, off_plane = 0, under = 0;
+  double mean_nees = 0, off_plane = 0, under = 0, over = 0;
 };
 const DefaultScores& defaultScores() {
   static const DefaultScores d = [] {
     DefaultScores r;
-    scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84, &r.mean_nees, &r.off_plane, &r.under);
+    scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84, &r.mean_nees, &r.off_plane, &r.under, &r.over);
     return r;
   }();
   return d;
@@ -462,7 +464,7 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
 
 // The own-region bonus at creases (planes.crease_own_bonus, 0.5) keeps a
 // narrow strip's pixels from the wall beside it: without it the mean NEES on
-// the same frames is 5.1 instead of 4.4 (the wall strip at 3.7 m between a
+// the same frames is 5.0 instead of 4.3 (the wall strip at 3.7 m between a
 // window and a wall, fitted 5.6 deg off: NEES 106 -> 42). 2 does more (3.8)
 // but costs the recogniser three synthetic "both" queries (88.6 %) and two
 // 7-Scenes unknowns (28/33); 0.6 already costs one "both" query (README,
@@ -476,7 +478,7 @@ TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
 // The noise-scaled growth angle (planes.grow_angle_sigmas, 8) stops regions
 // growing round creases the 30 deg test lets through, such as a door open
 // 20 deg at 3.3 m (its NEES 60 -> 29): without it the mean
-// NEES on the same frames is 5.6 instead of 4.4, recall unchanged. (On
+// NEES on the same frames is 5.3 instead of 4.3, recall unchanged. (On
 // 7-Scenes frames 0-999 it alone makes 18 % more segments, on clutter, and
 // the split surfaces of extractor_test fall from 25 to 21, ICL-NUIM's from
 // 15 to 9; with the bonus 13 %, 20 and 12.)
@@ -488,20 +490,37 @@ TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
 
 // With the three (the growth gate, the crease bonus and the crease term, all
 // defaults) the mean NEES is within the bar, 0.7-1.5 times its 3
-// degrees of freedom: measured 4.37, recall 89.3 %. The margin is thin
-// (bonus 0.4: 4.49; without it 5.1), and the tail is still under-segmented
+// degrees of freedom: measured 4.30, recall 89.3 %. The margin is thin
+// (4.37 without the step smoothing below; without the bonus 5.0), and the tail is still under-segmented
 // planes -- a picture with its wall's border, tables with their aprons.
 TEST(PlaneSegmenter, TheDefaultsCalibrateTheMeanNees) {
   EXPECT_GE(defaultMeanNees(), 0.7 * 3);
   EXPECT_LE(defaultMeanNees(), 1.5 * 3);
 }
 
+// Step smoothing (planes.step_smooth_se_m, 4 mm): beyond ~3 m a 4 x 4
+// block's mean is too noisy to seed a part a few cm off the plane, so such
+// blocks seed and grow by their 3 x 3 blocks' mean. Measured on the same
+// frames: GT planes in two or more segments 3.3 -> 1.6 % (4 -> 2 of 122),
+// mean NEES 4.37 -> 4.30, recall unchanged; on tests/lines_synth_test.cpp
+// the intersection lines' mean NEES 2.93 -> 2.81 (direction) and 3.10 ->
+// 2.92 (across the line). 7-Scenes frames 0-999 give the same JSON: its
+// step parts are nearer than that.
+TEST(PlaneSegmenter, TheStepSmoothingFindsFarStepParts) {
+  PlaneSegmenterOptions off;
+  off.step_smooth_se_m = 0;
+  double nees_without = 0, over_without = 0;
+  scoreAgainstGroundTruth(off, 0.88, 0.84, &nees_without, nullptr, nullptr, &over_without);
+  EXPECT_LT(defaultScores().over, 0.7 * over_without);
+  EXPECT_LT(defaultMeanNees(), nees_without);
+}
+
 // Crease pieces (planes.crease_piece_max_px, plane_dissolve.cpp): small
 // segments across a crease at 3-4.5 m, 30-80 deg off both surfaces, go to
 // the two larger planes that explain their pixels. Measured on the same
 // frames: segments more than 10 deg off their plane 24.9 % -> 8.2 %, on two
-// GT planes 27.6 % -> 10.9 %, recall unchanged (89.3 %), mean NEES 4.32 ->
-// 4.37 (the pieces' own planes are not detections of anything).
+// GT planes 27.6 % -> 10.9 %, recall unchanged (89.3 %), mean NEES 4.25 ->
+// 4.30 (the pieces' own planes are not detections of anything).
 TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
   PlaneSegmenterOptions off;
   off.crease_piece_max_px = 0;
@@ -520,8 +539,9 @@ TEST(PlaneSegmenter, CreasePiecesDissolveIntoTheirNeighbours) {
 // noise, so a table top at 3.6 m seen at a grazing angle (3 mm of noise
 // along its normal) no longer takes the wall's pixels up to 2 cm above it
 // (2 cm of noise). Measured on the same frames without the crease term:
-// segments on two GT planes 10.9 -> 8.5 %, mean NEES 6.4 -> 5.8, recall
-// 89.3 -> 88.5 %. (Before the growth gate and the crease bonus were
+// segments on two GT planes 10.9 -> 7.7 %, mean NEES 6.2 -> 5.5, recall
+// 89.3 % either way (8.5 %, 6.4 -> 5.8 and 88.5 % before the step
+// smoothing). (Before the growth gate and the crease bonus were
 // defaults it also took the segments more than 10 deg off their plane from
 // 8.1 to 5.8 %; now 8.2 -> 8.5 %.)
 TEST(PlaneSegmenter, NormalisedAssignmentKeepsWallPixelsOutOfGrazingPlanes) {
@@ -791,6 +811,13 @@ TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {
                               [] {
                                 PlaneSegmenterOptions o;
                                 o.cell_size_px = 0;
+                                return o;
+                              }()),
+               std::invalid_argument);
+  EXPECT_THROW(PlaneSegmenter(K,
+                              [] {
+                                PlaneSegmenterOptions o;
+                                o.step_smooth_se_m = -1;
                                 return o;
                               }()),
                std::invalid_argument);

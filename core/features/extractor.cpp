@@ -25,6 +25,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.step_seed_sigmas = p.get("planes.step_seed_sigmas");
   o.planes.step_colour_step = p.get("planes.step_colour_step");
   o.planes.step_isolated = p.getInt("planes.step_isolated") != 0;
+  o.planes.step_smooth_se_m = p.get("planes.step_smooth_se_m");
   o.planes.crease_piece_max_px = p.getInt("planes.crease_piece_max_px");
   o.planes.grow_max_angle_deg = p.get("planes.grow_max_angle_deg");
   o.planes.grow_angle_sigmas = p.get("planes.grow_angle_sigmas");

@@ -108,6 +108,25 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
     step_r_[k] = float(np - f.rho);
     step_se_[k] = float(std::sqrt(z * z * (f.a * np * np + f.b) / n));
   }
+  // What seeding and growth go by: the block, or where its mean is too
+  // uncertain (step_smooth_se_m), its 3 x 3 blocks of the same segment.
+  step_dec_r_ = step_r_, step_dec_se_ = step_se_;
+  if (opt_.step_smooth_se_m > 0)
+    for (int y = 0; y < by; ++y)
+      for (int x = 0; x < bx; ++x) {
+        const size_t k = size_t(y) * size_t(bx) + size_t(x);
+        const int L = step_label_[k];
+        if (L < 0 || step_se_[k] < opt_.step_smooth_se_m) continue;
+        double n = 0, sum_r = 0, var_sum = 0;
+        for (int yy = std::max(y - 1, 0); yy <= std::min(y + 1, by - 1); ++yy)
+          for (int xx = std::max(x - 1, 0); xx <= std::min(x + 1, bx - 1); ++xx) {
+            const size_t j = size_t(yy) * size_t(bx) + size_t(xx);
+            if (step_label_[j] != L) continue;
+            const double c = step_count_[j];
+            n += c, sum_r += c * step_r_[j], var_sum += c * c * double(step_se_[j]) * step_se_[j];
+          }
+        step_dec_r_[k] = float(sum_r / n), step_dec_se_[k] = float(std::sqrt(var_sum) / n);
+      }
   // Parts: seeds past step_seed_sigmas, grown over 4-neighbours of the same
   // segment past step_grow_sigmas with the same sign; all of them first, so
   // that a part's surroundings below leave out the others (the pieces of a
@@ -123,8 +142,9 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
   for (size_t seed = 0; seed < nb; ++seed) {
     const int L = step_label_[seed];
     if (L < 0 || step_part_[seed] >= 0) continue;
-    const double sign = step_r_[seed] > 0 ? 1.0 : -1.0;
-    if (sign * step_r_[seed] <= std::max(opt_.step_seed_sigmas * step_se_[seed] + floor, opt_.step_min_m)) continue;
+    const double sign = step_dec_r_[seed] > 0 ? 1.0 : -1.0;
+    if (sign * step_dec_r_[seed] <= std::max(opt_.step_seed_sigmas * step_dec_se_[seed] + floor, opt_.step_min_m))
+      continue;
     StepPart sp;
     sp.segment = L, sp.sign = sign, sp.begin = int(queue_.size());
     const int part = int(step_parts_.size());
@@ -141,7 +161,7 @@ void PlaneSegmenter::splitSteps(const OrganizedCloud& cloud, const cv::Mat& colo
         if (q[0] < 0 || q[1] < 0 || q[0] >= bx || q[1] >= by) continue;
         const size_t j = size_t(q[1]) * size_t(bx) + size_t(q[0]);
         if (step_label_[j] != L || step_part_[j] >= 0) continue;
-        if (sign * step_r_[j] <= opt_.step_grow_sigmas * step_se_[j] + floor) continue;
+        if (sign * step_dec_r_[j] <= opt_.step_grow_sigmas * step_dec_se_[j] + floor) continue;
         step_part_[j] = part;
         queue_.push_back(int(j));
       }

@@ -61,6 +61,7 @@ void PlaneSegmenterOptions::Check() const {
   need(crease_covariance >= 0 && std::isfinite(crease_covariance), "crease_covariance must be >= 0");
   need(crease_own_bonus >= 0 && std::isfinite(crease_own_bonus), "crease_own_bonus must be >= 0");
   need(robust_cluster_sigmas >= 0, "robust_cluster_sigmas must be >= 0");
+  need(step_smooth_se_m >= 0 && std::isfinite(step_smooth_se_m), "step_smooth_se_m must be >= 0");
   noise.Check();
 }
 

@@ -66,11 +66,11 @@
 // synthetic 640 x 480 frames with full noise, recall 89 % (86 % within 3 m;
 // with the fine pass 93 % and 94 %) of the ground-truth planes with >= 2000
 // px, normal error median 0.09 deg, offset error median 0.5 mm, 10.9 % of
-// the segments on two planes; covariance mean NEES 4.4 (3 DoF: bar 2.1-4.5;
-// median 1.6, ideal 2.37) with covariance_inflation = 8 plus the
-// cluster-robust term, the cell-level Huber refit and the crease term, the
-// growth gate and the crease bonus; the tail is under-segmented planes
-// (best 90 % 2.0). Timing: see the benchmark (the fine pass costs ~1 ms on
+// the segments on two planes, 1.6 % of the planes in several; covariance
+// mean NEES 4.3 (3 DoF: bar 2.1-4.5; median 1.5, ideal 2.37) with
+// covariance_inflation = 8 plus the cluster-robust term, the cell-level
+// Huber refit and the crease term, the growth gate, the crease bonus and
+// the step smoothing; the tail is under-segmented planes (best 90 % 2.0). Timing: see the benchmark (the fine pass costs ~1 ms on
 // 7-Scenes, the step split ~0.4 ms, crease pieces ~0.3 ms).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
@@ -127,8 +127,8 @@ struct PlaneSegmenterOptions {
   // one ~2.8 times that) plus 5 degrees, whichever is smaller: at 3.3 m a
   // cell's normal is known to ~2.5 degrees, so a door open 20 deg from its
   // wall passes the 30 deg test and the region grows round the crease. 0:
-  // off. At 8 (the default) the mean NEES on synthetic frames is 4.4 instead
-  // of 5.6 with recall unchanged (tests/planes_test.cpp); on 7-Scenes 13 %
+  // off. At 8 (the default) the mean NEES on synthetic frames is 4.3 instead
+  // of 5.3 with recall unchanged (tests/planes_test.cpp); on 7-Scenes 13 %
   // more segments (18 % without the crease bonus), on clutter (real warp is
   // beyond the noise model), while the split surfaces of
   // tests/extractor_test.cpp fall (25 -> 20; ICL-NUIM 15 -> 12) and the
@@ -168,8 +168,8 @@ struct PlaneSegmenterOptions {
   double own_region_bonus = 2.0;
   // The same against a candidate that meets the own region at a crease (not
   // parallel); 0: the nearest plane takes the pixel there. 0.5 (the default)
-  // keeps narrow strips' pixels out of the wall beside them: mean NEES 5.1 ->
-  // 4.4 on tests/planes_test.cpp (a wall strip at 3.7 m: 106 -> 42). 2 does
+  // keeps narrow strips' pixels out of the wall beside them: mean NEES 5.0 ->
+  // 4.3 on tests/planes_test.cpp (a wall strip at 3.7 m: 106 -> 42). 2 does
   // more (3.8) but costs the recogniser three synthetic "both" queries and
   // two 7-Scenes unknowns, 0.6 already one "both" query.
   double crease_own_bonus = 0.5;
@@ -242,6 +242,17 @@ struct PlaneSegmenterOptions {
   // where a block's mean is known to a fraction of a mm, real sensors'
   // sub-centimetre terraces would otherwise seed parts everywhere.
   double step_min_m = 0.008;
+  // Where a 4 x 4 block's mean is this uncertain (its standard error, m;
+  // 4 mm is a Kinect beyond about 3 m), a block decides seeding and growth
+  // by the mean of its 3 x 3 blocks of the segment instead (12 x 12 px, a
+  // third of the error): a bookcase back 2 cm in front of its wall at 4 m is
+  // 0.7 sigma per pixel and 1.3 sigma per block off the plane the two make
+  // together, too few seeds to grow, but 4 sigma per neighbourhood. The
+  // parts' offsets and tests still use the blocks themselves. On the
+  // synthetic frames the over-segmentation falls from 3.3 to 1.6 %, the
+  // planes' mean NEES from 4.37 to 4.30, and the intersection lines' from
+  // 2.93 / 3.10 to 2.81 / 2.92 (direction / across); 0: off.
+  double step_smooth_se_m = 0.004;
   // The (s1, s2, rho) covariance is the inverse information of independent
   // points times this (1 is the textbook value), plus the cluster-robust term
   // below. Depth error is spatially correlated (1/8 px disparity steps,
@@ -464,6 +475,7 @@ class PlaneSegmenter {
   };
   std::vector<StepPart> step_parts_;
   std::vector<float> step_sum_, step_r_, step_se_;
+  std::vector<float> step_dec_r_, step_dec_se_;  // what seeding and growth go by (step_smooth_se_m)
   std::vector<float> step_resid_;  // pixel residuals in a part's window (NaN: not the segment's)
   std::vector<Sums> step_moved_;
   std::vector<int> step_moved_px_;  // v * width + u

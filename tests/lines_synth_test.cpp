@@ -272,8 +272,8 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
       median(occ_free_mm), percentile(occ_free_mm, 0.9), median(occ_tilt_deg), percentile(occ_tilt_deg, 0.9),
       100.0 * occ_near / std::max(occ_checked, 1), occ_checked);
   std::printf(
-      "  NEES along the GT normal (1 DoF: mean 1, median 0.45, 1 %% beyond 6.63): snapped mean %.1f median "
-      "%.2f, %.1f %% beyond; unsnapped mean %.1f median %.2f, %.1f %% beyond\n",
+      "  NEES along the GT normal (1 DoF: mean 1, median 0.45, 1 %% beyond 6.63): snapped mean %.2f median "
+      "%.2f, %.1f %% beyond; unsnapped mean %.2f median %.2f, %.1f %% beyond\n",
       mean(occ_nees_snapped), median(occ_nees_snapped), 100 * beyond99(occ_nees_snapped, 1),
       mean(occ_nees_free), median(occ_nees_free), 100 * beyond99(occ_nees_free, 1));
   std::printf("colour: endpoint to the GT plane median %.1f mm p90 %.1f mm over %zu endpoints\n",

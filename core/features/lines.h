@@ -97,8 +97,8 @@
 // bound have direction mean 0.62 (the factor plane_covariance_inflation
 // makes them conservative), the rest 12.5 -- the planes' tail (a wall and a
 // bookcase back 2 cm in front of it at 4 m in one segment, strips over a
-// step); occluding endpoints' NEES along the surface normal mean 1.5
-// unsnapped (1 DoF). bench/features_bench.cpp, one thread, shared 2-core
+// step); occluding endpoints' NEES along the surface normal mean 1.53
+// unsnapped, 1.75 snapped (1 DoF: just over 1.5). bench/features_bench.cpp, one thread, shared 2-core
 // machine: 2.0-2.2 ms per 7-Scenes frame on a normal day (planes computed
 // beforehand; FastLineDetector, 2-D only, takes 2x as long).
 #pragma once

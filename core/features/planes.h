@@ -70,8 +70,9 @@
 // mean NEES 4.3 (3 DoF: bar 2.1-4.5; median 1.5, ideal 2.37) with
 // covariance_inflation = 8 plus the cluster-robust term, the cell-level
 // Huber refit and the crease term, the growth gate, the crease bonus and
-// the step smoothing; the tail is under-segmented planes (best 90 % 2.0). Timing: see the benchmark (the fine pass costs ~1 ms on
-// 7-Scenes, the step split ~0.4 ms, crease pieces ~0.3 ms).
+// the step smoothing; the tail is under-segmented planes (best 90 % 2.0).
+// Timing: see the benchmark (the fine pass costs ~1 ms on 7-Scenes, the
+// step split ~0.4 ms, crease pieces ~0.3 ms).
 //
 // Conventions: camera frame (x right, y down, z forward), metres. The normal
 // points towards the camera, so rho = n . p is negative and -rho is the

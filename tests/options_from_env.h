@@ -1,7 +1,8 @@
-// FACET_PLANES_SET="planes.fine_cell_size_px=8 planes.crease_own_bonus=2":
-// (or lines.*, ...) the feature tests that score the plane segmentation (planes_test,
-// lines_synth_test, extractor_test) run with those registry values instead
-// of the defaults, to see an option's effect on their figures. Their bounds
+// FACET_PLANES_SET="planes.fine_cell_size_px=8 planes.crease_own_bonus=2"
+// (any registry group, lines.* too): the feature tests that score the plane
+// segmentation (planes_test, lines_synth_test, extractor_test) run with those
+// registry values instead of the defaults, to see an option's effect on
+// their figures. Their bounds
 // stay the defaults', so another option may fail them; that is the point.
 #pragma once
 

@@ -491,8 +491,9 @@ TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
 // With the three (the growth gate, the crease bonus and the crease term, all
 // defaults) the mean NEES is within the bar, 0.7-1.5 times its 3
 // degrees of freedom: measured 4.30, recall 89.3 %. The margin is thin
-// (4.37 without the step smoothing below; without the bonus 5.0), and the tail is still under-segmented
-// planes -- a picture with its wall's border, tables with their aprons.
+// (4.37 without the step smoothing below; without the bonus 5.0), and the
+// tail is still under-segmented planes -- a picture with its wall's border,
+// tables with their aprons.
 TEST(PlaneSegmenter, TheDefaultsCalibrateTheMeanNees) {
   EXPECT_GE(defaultMeanNees(), 0.7 * 3);
   EXPECT_LE(defaultMeanNees(), 1.5 * 3);

@@ -95,6 +95,8 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"lines.min_intersection_angle_deg", 20, 1, 89, false,
        "Plane-plane intersection lines only between planes at least this far from parallel"},
       {"lines.colour_edges", 0, 0, 1, true, "Also colour (Canny) edges lying on a plane segment"},
+      {"lines.outline_sigma_px", 0.29, 0, 5, false,
+       "Occluding edges: lateral uncertainty of the true outline within the edge pixels, shared by all of an edge's pixels (not reduced by their number)"},
       {"descriptors.erode_px", 2, 0, 20, true,
        "Colour/texture samples skip this many pixels at a segment's border (registration error, mixed pixels)"},
       {"descriptors.min_support_pixels", 100, 1, 1e6, true,

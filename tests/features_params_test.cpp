@@ -42,6 +42,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_DOUBLE_EQ(r.lines.split_tolerance_px, d.lines.split_tolerance_px);
   EXPECT_DOUBLE_EQ(r.lines.min_intersection_angle_deg, d.lines.min_intersection_angle_deg);
   EXPECT_EQ(r.lines.colour_edges, d.lines.colour_edges);
+  EXPECT_DOUBLE_EQ(r.lines.outline_sigma_px, d.lines.outline_sigma_px);
   EXPECT_EQ(r.threads, d.threads);
 }
 

@@ -229,6 +229,15 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
           occ_mm.push_back(1e3 * std::abs(e));
           (l.segment_a >= 0 ? occ_snapped_mm : occ_free_mm).push_back(1e3 * std::abs(e));
           (l.segment_a >= 0 ? occ_nees_snapped : occ_nees_free).push_back(e * e / n.dot(C * n));
+          // FACET_LINES_OCC=1: the endpoints beyond the 99 % bound (n.ray near 0: a
+          // surface seen edge-on, where the lateral position is the error).
+          if (std::getenv("FACET_LINES_OCC") && e * e / n.dot(C * n) > 6.63)
+            std::printf("occluding view %d %s: NEES %.1f, %.1f mm off (sigma %.2f mm), z %.2f m, px (%.0f %.0f), "
+                        "%.0f px long, segment %d (%d px), GT surface %d, n.ray %.3f\n",
+                        view, l.segment_a >= 0 ? "snapped" : "free", e * e / n.dot(C * n), 1e3 * e,
+                        1e3 * std::sqrt(n.dot(C * n)), p.z(), x.x(), x.y(), (l.p1_px - l.p0_px).norm(),
+                        l.segment_a, l.segment_a >= 0 ? planes.segments[size_t(l.segment_a)].pixel_count : 0, g,
+                        n.dot(p.normalized()));
         }
       }
     }
@@ -307,16 +316,26 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_LT(median(int_dir_nees), 1.39 * 2.5);
   EXPECT_GT(median(int_end_nees), 1.39 / 2.5);  // 0.59
   EXPECT_LT(median(int_end_nees), 1.39 * 2.5);
-  EXPECT_GT(median(occ_nees_free), 0.45 / 2.5);  // 0.35
+  EXPECT_GT(median(occ_nees_free), 0.45 / 2.5);  // 0.26
   EXPECT_LT(median(occ_nees_free), 0.45 * 2.5);
-  EXPECT_LT(beyond99(occ_nees_free, 1), 0.06);      // 2.7 %
+  EXPECT_LT(beyond99(occ_nees_free, 1), 0.06);      // 1.2 %
   // An unsnapped edge's end points lie within its depth inliers' extent: a
   // chain that runs on past a bend got an end point 15 cm off every surface
   // with a 0.7 mm sigma (NEES 40 000, the mean 39 instead of 1.5).
-  EXPECT_LT(mean(occ_nees_free), 3.0);  // 1.5
-  EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.25
+  EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.22
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
-  EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 2.9 %
+  EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 1.9 %
+  // The bar for the occluding end points (1 DoF: mean within
+  // 0.7-1.5): 0.81 unsnapped, 1.41 snapped. Without the outline's shared
+  // lateral uncertainty (LineExtractorOptions::outline_sigma_px = 0) 1.53 and
+  // 1.75: long edges of surfaces seen nearly edge-on (n.ray ~ 0.02), where a
+  // third of a pixel sideways is millimetres along the normal. The snapped
+  // mean's rest is the planes' tail (view 37: a line snapped onto a wall
+  // 18 mm behind the surface it lies on, NEES 110 and 176).
+  EXPECT_GT(mean(occ_nees_free), 0.7);
+  EXPECT_LT(mean(occ_nees_free), 1.5);  // 0.81
+  EXPECT_GT(mean(occ_nees_snapped), 0.7);
+  EXPECT_LT(mean(occ_nees_snapped), 1.5);  // 1.41
   EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 4.3 %
   // The lines' tail is their planes': where both planes' normals are within
   // their 99 % bound (82 % of the lines) the direction NEES is well inside

@@ -224,6 +224,15 @@ void checkCorner(double sigma_d, double dir_tol_deg, double pos_tol_m) {
     EXPECT_GT(l.cov_p0_m2.determinant(), 0);
     const Eigen::Vector3d d = l.direction_camera;
     EXPECT_GT(d.dot(l.cov_p0_m2 * d), Eigen::Vector3d::UnitZ().dot(l.cov_p0_m2 * Eigen::Vector3d::UnitZ()));
+    // Sideways, in the board's plane: where the outline lies within the edge
+    // pixels is shared by all of them, so however many pixels an edge has,
+    // its lateral sigma stays at outline_sigma_px (0.29 px) or more; the
+    // fit's own part alone would be 0.3 px / sqrt(N), 0.03 px for these.
+    const Eigen::Vector3d side = d.cross(Eigen::Vector3d::UnitZ()).normalized();
+    for (const Eigen::Matrix3d& C : {l.cov_p0_m2, l.cov_p1_m2}) {
+      EXPECT_GT(std::sqrt(side.dot(C * side)), 0.95 * 0.29 * px_m);
+      EXPECT_LT(std::sqrt(side.dot(C * side)), 1.0 * px_m);
+    }
     ++board_edges;
   }
   EXPECT_EQ(board_edges, 4);

@@ -47,6 +47,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.lines.split_tolerance_px = p.get("lines.split_tolerance_px");
   o.lines.min_intersection_angle_deg = p.get("lines.min_intersection_angle_deg");
   o.lines.colour_edges = p.getInt("lines.colour_edges") != 0;
+  o.lines.outline_sigma_px = p.get("lines.outline_sigma_px");
   o.threads = p.getInt("extract.threads");
   o.planes.Check();
   o.outline.Check();

@@ -44,6 +44,7 @@ void LineExtractorOptions::Check() const {
   need(snap_max_incidence_deg > 0 && snap_max_incidence_deg < 90,
        "snap_max_incidence_deg must be in (0, 90)");
   need(endpoint_sigma_px >= 0 && std::isfinite(endpoint_sigma_px), "endpoint_sigma_px must be >= 0");
+  need(outline_sigma_px >= 0 && std::isfinite(outline_sigma_px), "outline_sigma_px must be >= 0");
   need(min_intersection_angle_deg > 0 && min_intersection_angle_deg < 90,
        "min_intersection_angle_deg must be in (0, 90)");
   need(min_shared_boundary_px >= 2, "min_shared_boundary_px must be >= 2");
@@ -395,6 +396,7 @@ void LineExtractor::fitOccluding(const Piece& piece, const PlaneSegmentation& pl
   Eigen::Vector2d c, t;
   ImageFit fit;
   if (!fitImageLine(&c, &t, &fit) || fit.s_max - fit.s_min < opt_.min_length_px) return;
+  fit.sigma_systematic_px = opt_.outline_sigma_px;
   const int N = int(pts_.size());
   const double sigma_w = noise_.sigmaZ(1.0);  // inverse-depth noise, 1/m, the same at every depth
 

@@ -66,7 +66,9 @@
 //
 // Uncertainty. Every line is a function of a few fitted parameters: the 2-D
 // line's lateral offset and angle (variances sigma_l^2 / N and sigma_l^2 /
-// sum s_i^2, sigma_l the RMS lateral residual, at least 0.3 px), the inverse
+// sum s_i^2, sigma_l the RMS lateral residual, at least 0.3 px; occluding
+// edges add outline_sigma_px^2 to the offset's, which no number of pixels
+// reduces), the inverse
 // depth (a, b) with their least-squares covariance, or a plane's (s1, s2,
 // rho) covariance (PlaneSegment::cov_s1_s2_rho times
 // plane_covariance_inflation), and the two end positions along the line,
@@ -97,8 +99,9 @@
 // bound have direction mean 0.62 (the factor plane_covariance_inflation
 // makes them conservative), the rest 12.5 -- the planes' tail (a wall and a
 // bookcase back 2 cm in front of it at 4 m in one segment, strips over a
-// step); occluding endpoints' NEES along the surface normal mean 1.53
-// unsnapped, 1.75 snapped (1 DoF: just over 1.5). bench/features_bench.cpp, one thread, shared 2-core
+// step); occluding endpoints' NEES along the surface normal mean 0.81
+// unsnapped, 1.41 snapped (1 DoF; 1.53 and 1.75 without outline_sigma_px).
+// bench/features_bench.cpp, one thread, shared 2-core
 // machine: 2.0-2.2 ms per 7-Scenes frame on a normal day (planes computed
 // beforehand; FastLineDetector, 2-D only, takes 2x as long).
 #pragma once
@@ -135,6 +138,14 @@ struct LineExtractorOptions {
   double snap_max_residual_sigmas = 3.0;  // median inverse-depth residual to the plane, in standard errors
   double snap_max_incidence_deg = 70;     // no snapping (nor colour edges) where rays graze the plane
   double endpoint_sigma_px = 2.0;         // along-line uncertainty of each end
+  // Where the true outline lies within the edge pixels: uniform over a pixel
+  // (1 / sqrt(12) px), and along a line near an image axis the same offset
+  // for every pixel, so this part of the lateral uncertainty does not shrink
+  // with the number of pixels (the fit's own part, sigma_l^2 / N, does).
+  // Without it the occluding endpoints' NEES along the surface normal was
+  // 1.75 snapped / 1.53 unsnapped (1 DoF), from long lines on surfaces seen
+  // nearly edge-on, where the lateral position is the error along the normal.
+  double outline_sigma_px = 0.29;
   // Plane-plane intersections.
   double min_intersection_angle_deg = 20.0;
   int min_shared_boundary_px = 20;
@@ -238,6 +249,7 @@ class LineExtractor {
   };
   struct ImageFit {  // a TLS 2-D line through pts_, s measured from its centroid
     double sigma_l = 0, s_min = 0, s_max = 0, sum_s2 = 0;
+    double sigma_systematic_px = 0;  // lateral uncertainty shared by every pixel (not / N)
   };
   // edge_ bytes: the step directions (+u, -u, +v, -v) of an occluding edge
   // pixel, or 1 for a colour edge pixel; and the chaining's visited mark.

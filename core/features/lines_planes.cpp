@@ -79,7 +79,8 @@ bool LineExtractor::finishImageLine(const Eigen::Vector2d& c, const Eigen::Vecto
                                     LineSegment3D* line) const {
   const int P = int(x0.size());
   const double N = double(pts_.size());
-  cov(0, 0) = fit.sigma_l * fit.sigma_l / N;           // lateral offset at the centroid (px^2)
+  // Lateral offset at the centroid (px^2): the fit's and the shared part.
+  cov(0, 0) = fit.sigma_l * fit.sigma_l / N + fit.sigma_systematic_px * fit.sigma_systematic_px;
   cov(1, 1) = fit.sigma_l * fit.sigma_l / fit.sum_s2;  // angle (rad^2), uncorrelated with it
   const double se2 = opt_.endpoint_sigma_px * opt_.endpoint_sigma_px;
   x0(P - 2) = fit.s_min, x0(P - 1) = fit.s_max;

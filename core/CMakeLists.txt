@@ -45,6 +45,7 @@ add_library(facet_features
   features/plane_fit.cpp
   features/plane_refine.cpp
   features/plane_fine.cpp
+  features/plane_residual.cpp
   features/plane_dissolve.cpp
   features/plane_split.cpp
   features/plane_step.cpp

@@ -49,6 +49,8 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Coplanar pieces are not merged through a cell this far (+3 std. errors) behind both: a gap; 0 = off"},
       {"planes.fine_cell_size_px", 0, 0, 64, true,
        "Second pass over unclaimed pixels with cells this size (narrow surfaces; 8 finds table aprons, ~1 ms); 0 = off"},
+      {"planes.residual_min_pixels", 1500, 0, 1e6, true,
+       "Residual pass: pieces of unclaimed pixels of continuous depth this large are searched for planes (table legs, door leaves edge-on); 0 = off"},
       {"planes.fine_max_tilt_deg", 3, 0, 90, false,
        "Fine pass: a region whose normal's standard error exceeds this is no segment (a strip of far wall fits any "
        "tilt); 0 = off"},

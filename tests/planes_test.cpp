@@ -67,7 +67,8 @@ TEST(DepthNoise, SigmaGrowsWithDepthSquaredAndCovarianceIsConsistent) {
 // they mostly lie on, and on two GT planes.
 void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_recall, double min_recall_near,
                              double* mean_nees = nullptr, double* off_plane_share = nullptr,
-                             double* under_share = nullptr, double* over_share = nullptr) {
+                             double* under_share = nullptr, double* over_share = nullptr,
+                             double* recall_share = nullptr) {
   const World& w = world();
   SensorModel s;  // 640 x 480, full noise
   const RgbdCalibration calib = calibrationOf(s);
@@ -246,6 +247,16 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
           std::acos(std::clamp(std::abs(out.segments[size_t(best)].n_camera.dot(gp.normal_camera.cast<double>())), 0.0, 1.0)) *
           180 / M_PI;
       if (ov < 0.5 * gt_valid[gp.surface] || on_plane < 0.5 * seg_pixels[size_t(best)] || best_normal_deg > 30) {
+        if (std::getenv("FACET_PLANES_DEBUG")) {
+          int unclaimed = 0;
+          for (int v = 0; v < s.K.height; ++v)
+            for (int u = 0; u < s.K.width; ++u) {
+              const int g0 = f.labels.at<int32_t>(v, u);
+              unclaimed += g0 >= 0 && parent.count(g0) && root(g0) == gp.surface && f.depth_raw.at<uint16_t>(v, u) &&
+                           out.labels.at<int32_t>(v, u) < 0;
+            }
+          std::printf("  (%d of its valid px in no segment)\n", unclaimed);
+        }
         if (std::getenv("FACET_PLANES_DEBUG"))
           std::printf("  missed: place %d surface %d (%s, %s), %d valid px at %.2f m, best segment %d px with %d on it, %.1f deg off\n", place,
                       gp.surface, w.scene.object_names[size_t(w.scene.surfaces[size_t(gp.surface)].object)].c_str(),
@@ -403,6 +414,7 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   if (off_plane_share) *off_plane_share = double(off_plane) / std::max(segments_total, 1);
   if (under_share) *under_share = double(under) / std::max(segments_total, 1);
   if (over_share) *over_share = double(over) / std::max(gt_total, 1);
+  if (recall_share) *recall_share = double(detected) / std::max(gt_total, 1);
 }
 
 // The bar is 95 %. Measured over 13 places with the defaults: 89.3 %
@@ -432,12 +444,13 @@ double meanNees(const PlaneSegmenterOptions& options) {
 
 // The defaults' figures, scored once for the tests below.
 struct DefaultScores {
-  double mean_nees = 0, off_plane = 0, under = 0, over = 0;
+  double mean_nees = 0, off_plane = 0, under = 0, over = 0, recall = 0;
 };
 const DefaultScores& defaultScores() {
   static const DefaultScores d = [] {
     DefaultScores r;
-    scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84, &r.mean_nees, &r.off_plane, &r.under, &r.over);
+    scoreAgainstGroundTruth(PlaneSegmenterOptions{}, 0.88, 0.84, &r.mean_nees, &r.off_plane, &r.under, &r.over,
+                            &r.recall);
     return r;
   }();
   return d;
@@ -514,6 +527,22 @@ TEST(PlaneSegmenter, TheStepSmoothingFindsFarStepParts) {
   scoreAgainstGroundTruth(off, 0.88, 0.84, &nees_without, nullptr, nullptr, &over_without);
   EXPECT_LT(defaultScores().over, 0.7 * over_without);
   EXPECT_LT(defaultMeanNees(), nees_without);
+}
+
+// The residual pass (planes.residual_min_pixels, plane_residual.cpp): the
+// pixels still unclaimed, in pieces of continuous depth, searched for planes
+// by RANSAC. Measured on the same frames: recall 89.3 -> 90.2 % (a table
+// leg's face at 1.2 m, 20 px wide), mean NEES 4.30 -> 4.28, under- and
+// over-segmentation unchanged. (At 1000 px: 91.8 %, also a sofa side and
+// another leg, but the recogniser then loses a synthetic "both" query, under
+// its bar.)
+TEST(PlaneSegmenter, TheResidualPassFindsNarrowSurfaces) {
+  PlaneSegmenterOptions off;
+  off.residual_min_pixels = 0;
+  double nees_without = 0, recall_without = 0;
+  scoreAgainstGroundTruth(off, 0.88, 0.84, &nees_without, nullptr, nullptr, nullptr, &recall_without);
+  EXPECT_GT(defaultScores().recall, recall_without);
+  EXPECT_LT(defaultMeanNees(), 1.02 * nees_without);
 }
 
 // Crease pieces (planes.crease_piece_max_px, plane_dissolve.cpp): small

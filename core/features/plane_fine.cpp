@@ -90,6 +90,16 @@ void PlaneSegmenter::finePass(const OrganizedCloud& cloud, PlaneSegmentation* ou
   finePixels(cloud, out);
 }
 
+void PlaneSegmenter::listAroundCoarseCell(int kx, int ky, int s) {
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int x = kx + dx, y = ky + dy;
+      if (x < 0 || y < 0 || x >= coarse_.nx || y >= coarse_.ny) continue;
+      int* list = &coarse_fine_segments_[4 * (size_t(y) * coarse_.nx + x)];
+      if (list[0] < 3 && std::find(list + 1, list + 1 + list[0], s) == list + 1 + list[0]) list[1 + list[0]++] = s;
+    }
+}
+
 void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
   const int F = fine_.size_px, C = opt_.cell_size_px;
   // Per fine cell: the new segments of its 3 x 3 neighbourhood; and each new
@@ -108,14 +118,7 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, PlaneSegmentation* 
           int* cand = &fine_candidates_[10 * (size_t(y) * fine_.nx + x)];
           if (cand[0] < 9 && std::find(cand + 1, cand + 1 + cand[0], s) == cand + 1 + cand[0]) cand[1 + cand[0]++] = s;
         }
-      const int kx = std::min(cx * F / C, coarse_.nx - 1), ky = std::min(cy * F / C, coarse_.ny - 1);
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = kx + dx, y = ky + dy;
-          if (x < 0 || y < 0 || x >= coarse_.nx || y >= coarse_.ny) continue;
-          int* list = &coarse_fine_segments_[4 * (size_t(y) * coarse_.nx + x)];
-          if (list[0] < 3 && std::find(list + 1, list + 1 + list[0], s) == list + 1 + list[0]) list[1 + list[0]++] = s;
-        }
+      listAroundCoarseCell(std::min(cx * F / C, coarse_.nx - 1), std::min(cy * F / C, coarse_.ny - 1), s);
     }
   const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
   const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;

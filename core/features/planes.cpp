@@ -51,6 +51,10 @@ void PlaneSegmenterOptions::Check() const {
   need(fine_cell_size_px == 0 || cell_size_px % fine_cell_size_px == 0,
        "fine_cell_size_px must divide cell_size_px");
   need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
+  need(residual_min_pixels >= 0, "residual_min_pixels must be >= 0");
+  need(residual_max_normalised_rms > 0, "residual_max_normalised_rms must be > 0");
+  need(residual_min_width_px >= 0, "residual_min_width_px must be >= 0");
+  need(residual_max_planes >= 1 && residual_max_planes <= 16, "residual_max_planes must be in [1, 16]");
   need(fine_max_tilt_deg >= 0 && fine_max_tilt_deg <= 90, "fine_max_tilt_deg must be in [0, 90]");
   need(step_seed_sigmas >= 0 && step_grow_sigmas > 0 && (step_seed_sigmas == 0 || step_grow_sigmas <= step_seed_sigmas) &&
            step_min_segment_px >= 0 && step_max_part_fraction > 0 && step_max_part_fraction <= 1,
@@ -459,6 +463,7 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, 
   finePass(cloud, out);
   splitSteps(cloud, color_bgr, out);
   dissolveCreasePieces(cloud, out);
+  residualPass(cloud, out);
   out->merged_regions = int(seg_fit_.size());
   finalFit(out);
 }

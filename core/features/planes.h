@@ -49,6 +49,14 @@
 //     surfaces, and a few such cells make a small segment 30-80 deg off
 //     both. One whose pixels nearly all fit two larger neighbours' planes,
 //     which meet it at an angle, is dissolved into them.
+//  3d. Residual pass (plane_residual.cpp, residual_min_pixels): after 3c,
+//     the pixels still unclaimed (and those of candidates too small to
+//     keep) are grouped on 4 x 4 px blocks into pieces of continuous depth;
+//     each piece of at least residual_min_pixels is searched by RANSAC for
+//     up to residual_max_planes planes, each kept only when it takes that
+//     many pixels, its normal is fixed by them (fine_max_tilt_deg), they
+//     scatter about it as the noise does and it is at least
+//     residual_min_width_px wide: a table leg's face 20 px wide at 1.2 m.
 //  4. Each segment is refitted from all its pixels by weighted PCA (weights
 //     1 / sigma_i^2 along the region plane's normal, applied per cell at the
 //     centroid of the cell's pixels of that segment, which is what makes the
@@ -197,6 +205,26 @@ struct PlaneSegmenterOptions {
   // and splits more real surfaces, 19 vs 15 in 10 frames; on synthetic
   // frames it lifts recall from 89 to 93 %, see tests/planes_test.cpp).
   int fine_cell_size_px = 0;
+  // Residual pass (plane_residual.cpp): the pixels still unclaimed after the
+  // passes above, in pieces of continuous depth of at least this many
+  // pixels, are searched for planes by RANSAC (the refinement's gate; at most
+  // residual_max_planes per piece; each needs this many pixels and a normal
+  // its pixels fix, fine_max_tilt_deg): a table leg's faces, a door leaf
+  // seen edge-on. 0: off.
+  // On synthetic frames recall 89.3 -> 90.2 %, mean NEES 4.30 -> 4.28 (1000:
+  // 91.8 %, but the recogniser loses a synthetic "both" query, under its
+  // bar); it costs 16 % of the segmenter's instructions on 7-Scenes frames
+  // (callgrind), where a fifth of the pixels are unclaimed.
+  int residual_min_pixels = 1500;
+  int residual_max_planes = 3;
+  // A residual plane also needs its pixels to scatter about it as the noise
+  // does (RMS distance / sigma_n), which a plane through two surfaces (a
+  // leg's two faces) does not, and a width (sqrt(12) x its smaller in-plane
+  // standard deviation, in pixels) with an inside: in a strip under ~12 px
+  // most pixels are edge pixels and the fit tilts towards the surface beside
+  // it (a door leaf's edge at 2 m, 10 px wide: 4 deg off, NEES 80).
+  double residual_max_normalised_rms = 1.1;
+  double residual_min_width_px = 12;
   // Crease pieces (plane_dissolve.cpp): a segment under crease_piece_max_px
   // pixels whose pixels are, to crease_piece_explained of them, within the
   // refinement's gate of neighbouring segments of at least that size whose
@@ -388,6 +416,17 @@ class PlaneSegmenter {
   void finePass(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void fineCells(const OrganizedCloud& cloud, PlaneSegmentation* out);
   void finePixels(const OrganizedCloud& cloud, PlaneSegmentation* out);
+  // Lists candidate s in coarse_fine_segments_ of the 3 x 3 coarse cells
+  // around (kx, ky), for mergeCoplanar()'s neighbourhood (plane_fine.cpp).
+  void listAroundCoarseCell(int kx, int ky, int s);
+  void residualPass(const OrganizedCloud& cloud, PlaneSegmentation* out);  // plane_residual.cpp
+  int residualRoot(int pixel);
+  // residualPass(): per 4 x 4 block its free pixels, their depth sum, its
+  // piece (union-find); the large pieces and their free pixels.
+  std::vector<int> residual_parent_, residual_count_, residual_piece_px_, residual_pieces_, residual_px_,
+      residual_start_, residual_fill_;
+  std::vector<float> residual_zsum_;
+  std::vector<uint8_t> residual_small_;
   void dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegmentation* out);  // plane_dissolve.cpp
   // dissolveCreasePieces(): a piece's pixels (v * width + u), the neighbour
   // each goes to (-1 none), and (coarse cell, index) of those that go.

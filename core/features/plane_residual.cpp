@@ -1,0 +1,266 @@
+// PlaneSegmenter, residual pass: surfaces a few pixels wide (a table leg's
+// faces, a door leaf seen edge-on, a table's apron) leave no planar cell of
+// either grid, and refinement only hands pixels to segments nearby, so their
+// pixels stay unclaimed. Here the unclaimed pixels are grouped into pieces
+// of continuous depth, and each piece large enough is searched for planes
+// by RANSAC over its own points (the noise model's gate, as in
+// refinePixels()), largest first, a few per piece. See planes.h.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "core/features/planes.h"
+#include "core/features/planes_internal.h"
+
+namespace facet::features {
+
+namespace {
+
+// Small deterministic generator: the same frame gives the same planes.
+struct Lcg {
+  uint64_t s;
+  uint32_t next() {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return uint32_t(s >> 33);
+  }
+};
+
+}  // namespace
+
+int PlaneSegmenter::residualRoot(int i) {
+  while (residual_parent_[size_t(i)] != i) {
+    residual_parent_[size_t(i)] = residual_parent_[size_t(residual_parent_[size_t(i)])];
+    i = residual_parent_[size_t(i)];
+  }
+  return i;
+}
+
+void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation* out) {
+  const int min_px = opt_.residual_min_pixels;
+  if (min_px <= 0) return;
+  const int W = width_, H = height_;
+  if (fine_.size_px <= 0) std::fill(coarse_fine_segments_.begin(), coarse_fine_segments_.end(), 0);
+  // Free pixels: unclaimed and valid, or of candidates that finalFit() will
+  // drop (under min_pixels): a narrow surface is often a string of such
+  // fragments. (Their sums need no update: they stay under min_pixels.)
+  const float* xyz = cloud.xyz_m.data();
+  const int n_cand = int(seg_weighted_.size());
+  residual_small_.resize(size_t(n_cand) + 1);
+  residual_small_[0] = 1;  // label -1
+  for (int s = 0; s < n_cand; ++s) residual_small_[size_t(s) + 1] = seg_weighted_[size_t(s)].count < opt_.min_pixels;
+  auto isFree = [&](int u, int v) {
+    const int l = out->labels.at<int32_t>(v, u);
+    const float z = xyz[3 * (size_t(v) * size_t(W) + size_t(u)) + 2];
+    return l < n_cand && residual_small_[size_t(l + 1)] && z == z;
+  };
+  // Pieces are found on 4 x 4 px blocks (a pixel-level union-find cost as
+  // much as the refinement on real frames, a fifth of whose pixels are
+  // free): a block with at least 4 free pixels is a node, 4-neighbouring
+  // nodes whose free pixels' mean depths differ by less than a step (4
+  // sigma of a difference, or 3 % of the depth, as LineExtractor's
+  // occluding edges) are one piece.
+  constexpr int B = 4;
+  const int bw = W / B, bh = H / B, nb = bw * bh;
+  residual_count_.assign(size_t(nb), 0);
+  residual_zsum_.assign(size_t(nb), 0.f);
+  // Cell by cell: an interior cell whose pixels refinePixels() all took
+  // (no rejected pixel summed) holds none, which skips most of the image.
+  const int C0 = opt_.cell_size_px;
+  for (int cy = 0; cy < coarse_.ny; ++cy)
+    for (int cx = 0; cx < coarse_.nx; ++cx) {
+      const size_t c = size_t(cy) * coarse_.nx + cx;
+      if (cell_interior_[c] && cell_aux_[c].n <= 0) continue;
+      const int u_end = std::min(cx + 1 == coarse_.nx ? W : (cx + 1) * C0, bw * B);
+      const int v_end = std::min(cy + 1 == coarse_.ny ? H : (cy + 1) * C0, bh * B);
+      for (int v = cy * C0; v < v_end; ++v) {
+        const int32_t* lab = out->labels.ptr<int32_t>(v);
+        const float* p = xyz + 3 * size_t(v) * size_t(W);
+        int* cnt = residual_count_.data() + size_t(v / B) * size_t(bw);
+        float* zs = residual_zsum_.data() + size_t(v / B) * size_t(bw);
+        // Most pixels are a kept segment's: one predictable branch each.
+        for (int u = cx * C0; u < u_end; ++u) {
+          const int l = lab[u];
+          if (l >= n_cand || !residual_small_[size_t(l + 1)]) continue;
+          const float z = p[3 * u + 2];
+          if (!(z == z)) continue;
+          ++cnt[u / B];
+          zs[u / B] += z;
+        }
+      }
+    }
+  residual_parent_.resize(size_t(nb));
+  int free_blocks = 0;
+  for (int k = 0; k < nb; ++k) {
+    const bool node = residual_count_[size_t(k)] >= 4;
+    residual_parent_[size_t(k)] = node ? k : -1;
+    free_blocks += node;
+  }
+  if (free_blocks * B * B / 4 < min_px) return;
+  const double sz1 = noise_.sigmaZ(1.0);  // sigma_z = sz1 z^2
+  const double k_diff = 4 * std::sqrt(2.0) * sz1;
+  for (int by = 0; by < bh; ++by)
+    for (int bx = 0; bx < bw; ++bx) {
+      const int k = by * bw + bx;
+      if (residual_parent_[size_t(k)] < 0) continue;
+      const double z = residual_zsum_[size_t(k)] / residual_count_[size_t(k)];
+      for (const int j : {bx + 1 < bw ? k + 1 : -1, by + 1 < bh ? k + bw : -1}) {
+        if (j < 0 || residual_parent_[size_t(j)] < 0) continue;
+        const double zj = residual_zsum_[size_t(j)] / residual_count_[size_t(j)], zm = std::min(z, zj);
+        if (!(std::abs(z - zj) < std::max(0.03 * zm, k_diff * zm * zm))) continue;
+        const int ra = residualRoot(k), rb = residualRoot(j);
+        if (ra != rb) residual_parent_[size_t(std::max(ra, rb))] = std::min(ra, rb);
+      }
+    }
+  // Free pixels per piece (at the root), then the large pieces numbered.
+  residual_piece_px_.assign(size_t(nb), 0);
+  for (int k = 0; k < nb; ++k)
+    if (residual_parent_[size_t(k)] >= 0) {
+      residual_parent_[size_t(k)] = residualRoot(k);
+      residual_piece_px_[size_t(residual_parent_[size_t(k)])] += residual_count_[size_t(k)];
+    }
+  residual_pieces_.clear();
+  for (int k = 0; k < nb; ++k)
+    if (residual_parent_[size_t(k)] == k && residual_piece_px_[size_t(k)] >= min_px) {
+      residual_pieces_.push_back(k);
+      residual_piece_px_[size_t(k)] = -int(residual_pieces_.size());
+    }
+  if (residual_pieces_.empty()) return;
+  // Each piece's free pixels, grouped (counting sort over its blocks).
+  residual_start_.assign(residual_pieces_.size() + 1, 0);
+  for (int k = 0; k < nb; ++k) {
+    if (residual_parent_[size_t(k)] < 0) continue;
+    const int c = residual_piece_px_[size_t(residual_parent_[size_t(k)])];
+    if (c < 0) residual_start_[size_t(-c)] += residual_count_[size_t(k)];
+  }
+  for (size_t k = 0; k < residual_pieces_.size(); ++k) residual_start_[k + 1] += residual_start_[k];
+  residual_px_.resize(size_t(residual_start_.back()));
+  residual_fill_.assign(residual_start_.begin(), residual_start_.end() - 1);
+  for (int k = 0; k < nb; ++k) {
+    if (residual_parent_[size_t(k)] < 0) continue;
+    const int c = residual_piece_px_[size_t(residual_parent_[size_t(k)])];
+    if (c >= 0) continue;
+    // (Bounded by the count: with a cell size not a multiple of 4 a block
+    // can straddle a skipped cell, whose free pixels were not counted.)
+    const int u0 = (k % bw) * B, v0 = (k / bw) * B, piece = -c - 1;
+    for (int v = v0; v < v0 + B; ++v)
+      for (int u = u0; u < u0 + B; ++u)
+        if (isFree(u, v) && residual_fill_[size_t(piece)] < residual_start_[size_t(piece) + 1])
+          residual_px_[size_t(residual_fill_[size_t(piece)]++)] = v * W + u;
+  }
+
+  const double k2 = opt_.pixel_distance_sigmas * opt_.pixel_distance_sigmas;
+  const double floor2 = opt_.pixel_distance_floor_m * opt_.pixel_distance_floor_m;
+  const double max_tilt_rad = opt_.fine_max_tilt_deg * internal::kDegToRad;
+  const int C = opt_.cell_size_px;
+  auto gated = [&](const PixelPlane& f, const float* p) {
+    const double np = f.nx * p[0] + f.ny * p[1] + f.nz * p[2];
+    const double d = np - f.rho;
+    return d * d <= k2 * double(p[2]) * p[2] * (f.a * np * np + f.b) + floor2;
+  };
+  Lcg rng{0x9e3779b97f4a7c15ull};
+  for (size_t k = 0; k < residual_pieces_.size(); ++k) {
+    // The piece's pixels still free, compacted in place as planes take theirs.
+    int* px = residual_px_.data() + residual_start_[k];
+    int n = residual_fill_[k] - residual_start_[k];
+    for (int round = 0; round < opt_.residual_max_planes && n >= min_px; ++round) {
+      // RANSAC over a subsample: the plane through 3 pixels that gates most.
+      const int stride = std::max(1, n / 200);
+      Fit best_fit;
+      int best_score = 0;
+      for (int h = 0; h < 16; ++h) {
+        const float* a = xyz + 3 * size_t(px[rng.next() % uint32_t(n)]);
+        const float* b = xyz + 3 * size_t(px[rng.next() % uint32_t(n)]);
+        const float* c = xyz + 3 * size_t(px[rng.next() % uint32_t(n)]);
+        const Eigen::Vector3d pa(a[0], a[1], a[2]), pb(b[0], b[1], b[2]), pc(c[0], c[1], c[2]);
+        Eigen::Vector3d nrm = (pb - pa).cross(pc - pa);
+        if (!(nrm.norm() > 1e-9)) continue;
+        nrm.normalize();
+        Fit f;
+        f.n = nrm, f.rho = nrm.dot(pa);
+        const PixelPlane pp = pixelPlane(f);
+        int score = 0;
+        for (int i = 0; i < n; i += stride) score += gated(pp, xyz + 3 * size_t(px[i]));
+        if (score > best_score) best_score = score, best_fit = f;
+      }
+      if (best_score * stride < min_px) break;
+      // Refit: twice over the subsample (which also rejects most pieces
+      // early, before any pass over all their pixels), then over all the
+      // gated pixels.
+      Fit fit = best_fit;
+      bool ok = true;
+      for (int iter = 0; iter < 2 && ok; ++iter) {
+        const PixelPlane pp = pixelPlane(fit);
+        Sums sub;
+        for (int i = 0; i < n; i += stride)
+          if (gated(pp, xyz + 3 * size_t(px[i]))) sub.add(xyz + 3 * size_t(px[i]));
+        const Fit nf = sub.n * stride >= min_px ? fitPlane(sub, true, ray_noise2_) : Fit{};
+        ok = nf.ok;
+        if (!ok) break;
+        fit = nf;
+        if (iter == 1) {  // the tests below, with a margin (the subsample's own noise)
+          const double sigma = sigmaAlong(fit.centroid, fit.n);
+          const double width = std::sqrt(12 * std::max(fit.lambda_mid, 0.0)) * K_.fx / fit.centroid.z();
+          ok = !(max_tilt_rad > 0 && normalStdErrRad(sigma, sub.n * stride, fit) > 1.5 * max_tilt_rad) &&
+               width >= 0.8 * opt_.residual_min_width_px &&
+               rmsToPlane(sub, fit.n, fit.rho) <= 1.3 * opt_.residual_max_normalised_rms * sigma;
+        }
+      }
+      if (!ok) break;
+      Sums in;
+      {
+        const PixelPlane pp = pixelPlane(fit);
+        for (int i = 0; i < n; ++i)
+          if (gated(pp, xyz + 3 * size_t(px[i]))) in.add(xyz + 3 * size_t(px[i]));
+        if (in.n < min_px) break;
+        fit = fitPlane(in, true, ray_noise2_);  // (faces the camera)
+      }
+      if (in.n < min_px || !fit.ok) break;
+      // A plane its pixels do not fix (a strip a few cm wide at 4 m fits any tilt).
+      if (max_tilt_rad > 0 && normalStdErrRad(sigmaAlong(fit.centroid, fit.n), in.n, fit) > max_tilt_rad) break;
+      // Wide enough to have an inside: in a strip under ~12 px most pixels
+      // are edge pixels (mixed depths, the neighbour's gate), and its fit
+      // tilts towards the surface beside it (a door leaf's edge at 2 m, 10
+      // px wide: 4 deg off with a covariance claiming 0.5).
+      const double width_px = std::sqrt(12 * std::max(fit.lambda_mid, 0.0)) * K_.fx / fit.centroid.z();
+      if (width_px < opt_.residual_min_width_px) break;
+      // Its pixels scatter about it as the noise does: a plane through two
+      // surfaces (a leg's two faces, a door leaf and its edge) does not.
+      if (rmsToPlane(in, fit.n, fit.rho) > opt_.residual_max_normalised_rms * sigmaAlong(fit.centroid, fit.n)) break;
+      // The new candidate and its pixels, summed per coarse cell.
+      const int q = int(seg_fit_.size());
+      seg_fit_.push_back(fit);
+      pixel_planes_.push_back(pixelPlane(fit));
+      Weighted wq;
+      wq.u0 = width_, wq.v0 = height_, wq.u1 = -1, wq.v1 = -1;
+      seg_weighted_.push_back(wq);
+      const PixelPlane& pp = pixel_planes_.back();
+      step_moved_.assign(coarse_.sums.size(), Sums{});
+      int kept = 0;
+      for (int i = 0; i < n; ++i) {
+        const int idx = px[i];
+        const float* p = xyz + 3 * size_t(idx);
+        if (!gated(pp, p)) {
+          px[kept++] = idx;
+          continue;
+        }
+        const int u = idx % W, v = idx / W;
+        out->labels.at<int32_t>(v, u) = q;
+        const int cx = std::min(u / C, coarse_.nx - 1), cy = std::min(v / C, coarse_.ny - 1);
+        step_moved_[size_t(cy) * size_t(coarse_.nx) + size_t(cx)].add(p);
+        Weighted& a = seg_weighted_[size_t(q)];
+        a.u0 = std::min(a.u0, u), a.u1 = std::max(a.u1, u), a.v0 = std::min(a.v0, v), a.v1 = std::max(a.v1, v);
+      }
+      n = kept;
+      for (size_t c = 0; c < step_moved_.size(); ++c) {
+        const Sums& m = step_moved_[c];
+        if (m.n <= 0) continue;
+        addWeighted(m, q);
+        cell_parts_.push_back({q, m, int(c)});
+        // Listed around its cells for mergeCoplanar()'s neighbourhood.
+        listAroundCoarseCell(int(c) % coarse_.nx, int(c) / coarse_.nx, q);
+      }
+    }
+  }
+}
+
+}  // namespace facet::features

@@ -291,10 +291,10 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   // What is achieved (see the printout), with margins, so a regression fails.
   ASSERT_EQ(frames, 39);
   EXPECT_GE(count[LineType::kOccluding], 12 * frames);    // measured 18.6 per frame
-  EXPECT_GE(count[LineType::kIntersection], 8 * frames);  // 9.9
+  EXPECT_GE(count[LineType::kIntersection], 8 * frames);  // 10.1
   EXPECT_GE(count[LineType::kColour], 15 * frames);       // 27.7
   EXPECT_GE(snapped, count[LineType::kOccluding] / 6);    // 26 %
-  ASSERT_GT(int_dir_deg.size(), 200u);                    // 345
+  ASSERT_GT(int_dir_deg.size(), 200u);                    // 353
   EXPECT_LE(median(int_dir_deg), 0.3);                    // 0.08 deg
   EXPECT_LE(percentile(int_dir_deg, 0.9), 3.0);           // 1.21 deg
   EXPECT_LE(median(int_pos_mm), 4.0);                     // 1.3 mm
@@ -326,33 +326,34 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
   EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 1.9 %
   // The bar for the occluding end points (1 DoF: mean within
-  // 0.7-1.5): 0.81 unsnapped, 1.41 snapped. Without the outline's shared
+  // 0.7-1.5): 0.82 unsnapped, 1.35 snapped. Without the outline's shared
   // lateral uncertainty (LineExtractorOptions::outline_sigma_px = 0) 1.53 and
   // 1.75: long edges of surfaces seen nearly edge-on (n.ray ~ 0.02), where a
   // third of a pixel sideways is millimetres along the normal. The snapped
   // mean's rest is the planes' tail (view 37: a line snapped onto a wall
   // 18 mm behind the surface it lies on, NEES 110 and 176).
   EXPECT_GT(mean(occ_nees_free), 0.7);
-  EXPECT_LT(mean(occ_nees_free), 1.5);  // 0.81
+  EXPECT_LT(mean(occ_nees_free), 1.5);  // 0.82
   EXPECT_GT(mean(occ_nees_snapped), 0.7);
-  EXPECT_LT(mean(occ_nees_snapped), 1.5);  // 1.41
+  EXPECT_LT(mean(occ_nees_snapped), 1.5);  // 1.35
   EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 4.3 %
   // The lines' tail is their planes': where both planes' normals are within
   // their 99 % bound (82 % of the lines) the direction NEES is well inside
   // the 2-DoF bar (mean 0.62, median 0.36: the factor 2 on the
   // planes' covariance, plane_covariance_inflation, is conservative there);
   // the other 18 % have mean 12.5. Fixing the mean is the planes' job.
-  EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 282 vs 64
-  EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.62
+  EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 290 vs 63
+  EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.63
   // The bar, mean NEES within 0.7-1.5 times the degrees of freedom
-  // (1.4-3 for 2 DoF), holds for both, with little margin: 2.81 for the
-  // direction, 2.92 across the line (2.93 and 3.10 before far step parts,
+  // (1.4-3 for 2 DoF), holds for both, with little margin: 2.78 for the
+  // direction, 2.88 across the line (2.81 / 2.92 before the planes'
+  // residual pass, 2.93 and 3.10 before far step parts,
   // planes.step_smooth_se_m). The wall + bookcase back segments of views 4
   // and 17 (2 cm apart at 3.6-4 m, one segment each) alone add 1.5 to the
   // direction's mean.
   EXPECT_GT(mean(int_dir_nees), 0.7 * 2);
-  EXPECT_LT(mean(int_dir_nees), 1.5 * 2);  // 2.81
+  EXPECT_LT(mean(int_dir_nees), 1.5 * 2);  // 2.78
   EXPECT_GT(mean(int_end_nees), 0.7 * 2);
-  EXPECT_LT(mean(int_end_nees), 1.5 * 2);  // 2.92
+  EXPECT_LT(mean(int_end_nees), 1.5 * 2);  // 2.88
   EXPECT_GT(median(int_dir_nees_planes_ok), 1.39 / 6);                         // 0.36
 }

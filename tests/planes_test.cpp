@@ -390,7 +390,7 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: with the defaults the mean NEES is within the bar
-  // (4.30 for 3 DoF; TheDefaultsCalibrateTheMeanNees), the body slightly
+  // (4.28 for 3 DoF; TheDefaultsCalibrateTheMeanNees), the body slightly
   // conservative (median 1.51 for an ideal 2.37; mean of the best 90 % 2.02).
   // The mean was 4.37 before far blocks' step seeds went by their
   // neighbourhood, 6.2 before the growth gate and the crease bonus became
@@ -417,8 +417,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   if (recall_share) *recall_share = double(detected) / std::max(gt_total, 1);
 }
 
-// The bar is 95 %. Measured over 13 places with the defaults: 89.3 %
-// overall, 85.7 % within 3 m; with the fine pass (planes.fine_cell_size_px = 8,
+// The bar is 95 %. Measured over 13 places with the defaults: 90.2 %
+// overall, 87.8 % within 3 m (89.3 and 85.7 % without the residual pass); with the fine pass (planes.fine_cell_size_px = 8,
 // off by default: it costs ~1 ms per 7-Scenes frame and splits more real
 // surfaces) 92.6 % and 93.9 %. The step split (plane_step.cpp) finds the door
 // frames 2 cm proud of their walls at 3.2-3.4 m (+2), and of isolated parts
@@ -427,8 +427,8 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
 // leaves and their edges seen edge-on or narrower than a cell (4), shelf
 // boards and cabinet sides with under 2000 valid pixels (3), a door open
 // 20 deg grown into its wall at 3.3 m, a door frame at 2.4 m, a shelf side
-// at 3.1 m; without the fine pass also table aprons and legs and a sofa
-// side. The bounds hold what is achieved, so a regression shows.
+// at 3.1 m; without the fine pass also table aprons, a leg and a sofa
+// side (the residual pass finds one leg's face). The bounds hold what is achieved, so a regression shows.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   // The defaults, or FACET_PLANES_SET's values (options_from_env.h).
   scoreAgainstGroundTruth(test::featureOptionsFromEnv().planes, 0.88, 0.84);
@@ -503,7 +503,7 @@ TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
 
 // With the three (the growth gate, the crease bonus and the crease term, all
 // defaults) the mean NEES is within the bar, 0.7-1.5 times its 3
-// degrees of freedom: measured 4.30, recall 89.3 %. The margin is thin
+// degrees of freedom: measured 4.28, recall 90.2 %. The margin is thin
 // (4.37 without the step smoothing below; without the bonus 5.0), and the
 // tail is still under-segmented planes -- a picture with its wall's border,
 // tables with their aprons.

@@ -89,18 +89,18 @@
 //
 // Measured (tests/lines_synth_test.cpp: 39 synthetic 640 x 480 views, full
 // Kinect noise, the planes' defaults of 2026-12-24, segmented with the
-// colour image as FeatureExtractor does): per frame 18.6 occluding edges (26
-// % snapped) and 9.9 intersections; intersection direction error median
-// 0.08 deg, p90 1.2 deg, endpoints median 1.3 mm (p90 12 mm) off the true
-// crease; occluding endpoints median 1.0 mm (p90 5.1 mm) off the true
+// colour image as FeatureExtractor does): per frame 18.6 occluding edges (27
+// % snapped) and 10.1 intersections; intersection direction error median
+// 0.07 deg, p90 1.2 deg, endpoints median 1.2 mm (p90 12 mm) off the true
+// crease; occluding endpoints median 0.9 mm (p90 5.1 mm) off the true
 // surface, snapped ones 0.4 mm; 99.6 % on the near side. Intersection NEES
-// (2 DoF) of the direction mean 2.81, median 0.43, across the line mean
-// 2.92, median 0.59: the 82 % of lines whose planes are within their 99 %
-// bound have direction mean 0.62 (the factor plane_covariance_inflation
-// makes them conservative), the rest 12.5 -- the planes' tail (a wall and a
+// (2 DoF) of the direction mean 2.78, median 0.43, across the line mean
+// 2.88, median 0.59: the 82 % of lines whose planes are within their 99 %
+// bound have direction mean 0.63 (the factor plane_covariance_inflation
+// makes them conservative), the rest 12.7 -- the planes' tail (a wall and a
 // bookcase back 2 cm in front of it at 4 m in one segment, strips over a
-// step); occluding endpoints' NEES along the surface normal mean 0.81
-// unsnapped, 1.41 snapped (1 DoF; 1.53 and 1.75 without outline_sigma_px).
+// step); occluding endpoints' NEES along the surface normal mean 0.82
+// unsnapped, 1.35 snapped (1 DoF; 1.53 and 1.75 without outline_sigma_px).
 // bench/features_bench.cpp, one thread, shared 2-core
 // machine: 2.0-2.2 ms per 7-Scenes frame on a normal day (planes computed
 // beforehand; FastLineDetector, 2-D only, takes 2x as long).

@@ -4,7 +4,8 @@
 // pixels stay unclaimed. Here the unclaimed pixels are grouped into pieces
 // of continuous depth, and each piece large enough is searched for planes
 // by RANSAC over its own points (the noise model's gate, as in
-// refinePixels()), largest first, a few per piece. See planes.h.
+// refinePixels()), the best-supported plane first, a few per piece. See
+// planes.h.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

@@ -293,7 +293,7 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_GE(count[LineType::kOccluding], 12 * frames);    // measured 18.6 per frame
   EXPECT_GE(count[LineType::kIntersection], 8 * frames);  // 10.1
   EXPECT_GE(count[LineType::kColour], 15 * frames);       // 27.7
-  EXPECT_GE(snapped, count[LineType::kOccluding] / 6);    // 26 %
+  EXPECT_GE(snapped, count[LineType::kOccluding] / 6);    // 27 %
   ASSERT_GT(int_dir_deg.size(), 200u);                    // 353
   EXPECT_LE(median(int_dir_deg), 0.3);                    // 0.08 deg
   EXPECT_LE(percentile(int_dir_deg, 0.9), 3.0);           // 1.21 deg
@@ -319,9 +319,6 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   EXPECT_GT(median(occ_nees_free), 0.45 / 2.5);  // 0.26
   EXPECT_LT(median(occ_nees_free), 0.45 * 2.5);
   EXPECT_LT(beyond99(occ_nees_free, 1), 0.06);      // 1.2 %
-  // An unsnapped edge's end points lie within its depth inliers' extent: a
-  // chain that runs on past a bend got an end point 15 cm off every surface
-  // with a 0.7 mm sigma (NEES 40 000, the mean 39 instead of 1.5).
   EXPECT_GT(median(occ_nees_snapped), 0.45 / 2.5);  // 0.22
   EXPECT_LT(median(occ_nees_snapped), 0.45 * 2.5);
   EXPECT_LT(beyond99(occ_nees_snapped, 1), 0.10);  // 1.9 %
@@ -331,17 +328,20 @@ TEST(LineExtractor, SyntheticFramesAgainstGroundTruth) {
   // 1.75: long edges of surfaces seen nearly edge-on (n.ray ~ 0.02), where a
   // third of a pixel sideways is millimetres along the normal. The snapped
   // mean's rest is the planes' tail (view 37: a line snapped onto a wall
-  // 18 mm behind the surface it lies on, NEES 110 and 176).
+  // 18 mm behind the surface it lies on, NEES 110 and 176). An unsnapped
+  // edge's end points lie within its depth inliers' extent: a chain that ran
+  // on past a bend got an end point 15 cm off every surface with a 0.7 mm
+  // sigma (NEES 40 000, the unsnapped mean 39).
   EXPECT_GT(mean(occ_nees_free), 0.7);
   EXPECT_LT(mean(occ_nees_free), 1.5);  // 0.82
   EXPECT_GT(mean(occ_nees_snapped), 0.7);
   EXPECT_LT(mean(occ_nees_snapped), 1.5);  // 1.35
-  EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 4.3 %
+  EXPECT_LT(beyond99(int_dir_nees, 2), 0.35);      // 4.2 %
   // The lines' tail is their planes': where both planes' normals are within
   // their 99 % bound (82 % of the lines) the direction NEES is well inside
-  // the 2-DoF bar (mean 0.62, median 0.36: the factor 2 on the
+  // the 2-DoF bar (mean 0.63, median 0.37: the factor 2 on the
   // planes' covariance, plane_covariance_inflation, is conservative there);
-  // the other 18 % have mean 12.5. Fixing the mean is the planes' job.
+  // the other 18 % have mean 12.7. Fixing the mean is the planes' job.
   EXPECT_GT(int_dir_nees_planes_ok.size(), 3 * int_dir_nees_planes_off.size());  // 290 vs 63
   EXPECT_LT(mean(int_dir_nees_planes_ok), 1.5 * 2);                            // 0.63
   // The bar, mean NEES within 0.7-1.5 times the degrees of freedom

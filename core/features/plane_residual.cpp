@@ -49,10 +49,10 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
   residual_small_.resize(size_t(n_cand) + 1);
   residual_small_[0] = 1;  // label -1
   for (int s = 0; s < n_cand; ++s) residual_small_[size_t(s) + 1] = seg_weighted_[size_t(s)].count < opt_.min_pixels;
+  auto freeLabel = [&](int l) { return l < n_cand && residual_small_[size_t(l + 1)]; };
   auto isFree = [&](int u, int v) {
-    const int l = out->labels.at<int32_t>(v, u);
     const float z = xyz[3 * (size_t(v) * size_t(W) + size_t(u)) + 2];
-    return l < n_cand && residual_small_[size_t(l + 1)] && z == z;
+    return freeLabel(out->labels.at<int32_t>(v, u)) && z == z;
   };
   // Pieces are found on 4 x 4 px blocks (a pixel-level union-find cost as
   // much as the refinement on real frames, a fifth of whose pixels are
@@ -80,8 +80,7 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
         float* zs = residual_zsum_.data() + size_t(v / B) * size_t(bw);
         // Most pixels are a kept segment's: one predictable branch each.
         for (int u = cx * C0; u < u_end; ++u) {
-          const int l = lab[u];
-          if (l >= n_cand || !residual_small_[size_t(l + 1)]) continue;
+          if (!freeLabel(lab[u])) continue;
           const float z = p[3 * u + 2];
           if (!(z == z)) continue;
           ++cnt[u / B];
@@ -158,6 +157,21 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
     const double d = np - f.rho;
     return d * d <= k2 * double(p[2]) * p[2] * (f.a * np * np + f.b) + floor2;
   };
+  // The acceptance tests of a plane fitted to `in` (count pixels): its
+  // pixels fix its normal (a strip a few cm wide at 4 m fits any tilt); it is
+  // wide enough to have an inside (in a strip under ~12 px most pixels are
+  // edge pixels -- mixed depths, the neighbour's gate -- and the fit tilts
+  // towards the surface beside it: a door leaf's edge at 2 m, 10 px wide, 4
+  // deg off with a covariance claiming 0.5); and its pixels scatter about it
+  // as the noise does (a plane through a leg's two faces does not). `slack`
+  // widens all three for the subsample's pre-test.
+  auto accepted = [&](const Fit& f, const Sums& in, double count, double slack) {
+    const double sigma = sigmaAlong(f.centroid, f.n);
+    const double width_px = std::sqrt(12 * std::max(f.lambda_mid, 0.0)) * K_.fx / f.centroid.z();
+    return !(max_tilt_rad > 0 && normalStdErrRad(sigma, count, f) > slack * max_tilt_rad) &&
+           width_px * slack >= opt_.residual_min_width_px &&
+           rmsToPlane(in, f.n, f.rho) <= slack * opt_.residual_max_normalised_rms * sigma;
+  };
   Lcg rng{0x9e3779b97f4a7c15ull};
   for (size_t k = 0; k < residual_pieces_.size(); ++k) {
     // The piece's pixels still free, compacted in place as planes take theirs.
@@ -184,8 +198,8 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
         if (score > best_score) best_score = score, best_fit = f;
       }
       if (best_score * stride < min_px) break;
-      // Refit: twice over the subsample (which also rejects most pieces
-      // early, before any pass over all their pixels), then over all the
+      // Refit: twice over the subsample (whose tests, with some slack, reject
+      // most pieces before any pass over all their pixels), then over all the
       // gated pixels.
       Fit fit = best_fit;
       bool ok = true;
@@ -194,39 +208,19 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
         Sums sub;
         for (int i = 0; i < n; i += stride)
           if (gated(pp, xyz + 3 * size_t(px[i]))) sub.add(xyz + 3 * size_t(px[i]));
-        const Fit nf = sub.n * stride >= min_px ? fitPlane(sub, true, ray_noise2_) : Fit{};
-        ok = nf.ok;
+        ok = sub.n * stride >= min_px;
         if (!ok) break;
-        fit = nf;
-        if (iter == 1) {  // the tests below, with a margin (the subsample's own noise)
-          const double sigma = sigmaAlong(fit.centroid, fit.n);
-          const double width = std::sqrt(12 * std::max(fit.lambda_mid, 0.0)) * K_.fx / fit.centroid.z();
-          ok = !(max_tilt_rad > 0 && normalStdErrRad(sigma, sub.n * stride, fit) > 1.5 * max_tilt_rad) &&
-               width >= 0.8 * opt_.residual_min_width_px &&
-               rmsToPlane(sub, fit.n, fit.rho) <= 1.3 * opt_.residual_max_normalised_rms * sigma;
-        }
+        fit = fitPlane(sub, true, ray_noise2_);
+        ok = fit.ok && (iter == 0 || accepted(fit, sub, sub.n * stride, 1.3));
       }
       if (!ok) break;
       Sums in;
-      {
-        const PixelPlane pp = pixelPlane(fit);
-        for (int i = 0; i < n; ++i)
-          if (gated(pp, xyz + 3 * size_t(px[i]))) in.add(xyz + 3 * size_t(px[i]));
-        if (in.n < min_px) break;
-        fit = fitPlane(in, true, ray_noise2_);  // (faces the camera)
-      }
-      if (in.n < min_px || !fit.ok) break;
-      // A plane its pixels do not fix (a strip a few cm wide at 4 m fits any tilt).
-      if (max_tilt_rad > 0 && normalStdErrRad(sigmaAlong(fit.centroid, fit.n), in.n, fit) > max_tilt_rad) break;
-      // Wide enough to have an inside: in a strip under ~12 px most pixels
-      // are edge pixels (mixed depths, the neighbour's gate), and its fit
-      // tilts towards the surface beside it (a door leaf's edge at 2 m, 10
-      // px wide: 4 deg off with a covariance claiming 0.5).
-      const double width_px = std::sqrt(12 * std::max(fit.lambda_mid, 0.0)) * K_.fx / fit.centroid.z();
-      if (width_px < opt_.residual_min_width_px) break;
-      // Its pixels scatter about it as the noise does: a plane through two
-      // surfaces (a leg's two faces, a door leaf and its edge) does not.
-      if (rmsToPlane(in, fit.n, fit.rho) > opt_.residual_max_normalised_rms * sigmaAlong(fit.centroid, fit.n)) break;
+      const PixelPlane pp_sub = pixelPlane(fit);
+      for (int i = 0; i < n; ++i)
+        if (gated(pp_sub, xyz + 3 * size_t(px[i]))) in.add(xyz + 3 * size_t(px[i]));
+      if (in.n < min_px) break;
+      fit = fitPlane(in, true, ray_noise2_);  // (faces the camera)
+      if (!fit.ok || !accepted(fit, in, in.n, 1.0)) break;
       // The new candidate and its pixels, summed per coarse cell.
       const int q = int(seg_fit_.size());
       seg_fit_.push_back(fit);

@@ -149,6 +149,7 @@ void PlaneSegmenter::dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegm
     for (size_t a = 0; a < piece_pixels_.size(); ++a) {
       const int i = piece_pixels_[a], u = i % W, v = i / W;
       labels[i] = piece_best_[a] >= 0 ? nb[piece_best_[a]] : -1;
+      if (piece_best_[a] < 0) countFree(u, v, cloud.at(u, v)[2]);
       if (piece_best_[a] >= 0)
         piece_cells_.push_back({int(std::min(v / C, coarse_.ny - 1) * coarse_.nx + std::min(u / C, coarse_.nx - 1)), int(a)});
     }

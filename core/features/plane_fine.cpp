@@ -53,7 +53,7 @@ void PlaneSegmenter::fineCells(const OrganizedCloud& cloud, PlaneSegmentation* o
         const float* p = cloud.at(cx * C, v);
         Sums* row = &fine_.sums[size_t(v / F) * fine_.nx];
         for (int u = cx * C; u < u_end; ++u, p += 3)
-          if (lab[u] >= 0 && seg_small_[size_t(lab[u])]) lab[u] = -1, row[u / F].add(p);
+          if (lab[u] >= 0 && seg_small_[size_t(lab[u])]) lab[u] = -1, row[u / F].add(p), countFree(u, v, p[2]);
       }
     }
   const double min_valid = opt_.fine_min_valid_fraction * F * F;
@@ -154,6 +154,7 @@ void PlaneSegmenter::finePixels(const OrganizedCloud& cloud, PlaneSegmentation* 
           if (best < 0) continue;
           lab[u] = cand[1 + best];
           acc.add(best, u, v, p);
+          countFree(u, v, p[2], -1);
         }
       }
       flushCandidates(acc, cand, -1);

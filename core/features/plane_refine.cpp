@@ -146,6 +146,8 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
   const bool fine = fine_.nx > 0 && fine_.ny > 0;
   const int F = std::max(fine_.size_px, 1), fine_w = fine_.nx * F, fine_h = fine_.ny * F;
   if (fine) std::fill(fine_.sums.begin(), fine_.sums.end(), Sums{});
+  startFreeCounts();  // (the residual pass's: every valid pixel left in no segment)
+  const bool counting = residual_bw_ > 0;
   auto addFine = [&](int u, int v, const float* p) {
     if (u < fine_w && v < fine_h) fine_.sums[size_t(v / F) * fine_.nx + u / F].add(p);
   };
@@ -162,10 +164,13 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       if (n_cand == 0) {
         for (int v = v_begin; v < v_end; ++v) {
           std::fill_n(out->labels.ptr<int32_t>(v) + u_begin, u_end - u_begin, -1);
-          if (!fine) continue;
+          if (!fine && !counting) continue;
           const float* p = cloud.at(u_begin, v);
           for (int u = u_begin; u < u_end; ++u, p += 3)
-            if (p[2] == p[2]) addFine(u, v, p);
+            if (p[2] == p[2]) {
+              if (fine) addFine(u, v, p);
+              countFree(u, v, p[2]);
+            }
         }
         continue;
       }
@@ -201,6 +206,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
               if (lab[i] < 0 && p[3 * i + 2] == p[3 * i + 2]) {
                 aux.add(p + 3 * i);
                 if (fine) addFine(u_begin + i, v, p + 3 * i);
+                countFree(u_begin + i, v, p[3 * i + 2]);
               }
           }
           continue;
@@ -218,7 +224,10 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
                 lab[u0 + i] = cand[1], aux.add(q);  // not interior: the accepted are summed
               } else {
                 lab[u0 + i] = -1;
-                if (fine && q[2] == q[2]) addFine(u0 + i, v, q);
+                if (q[2] == q[2]) {
+                  if (fine) addFine(u0 + i, v, q);
+                  countFree(u0 + i, v, q[2]);
+                }
               }
             }
           }
@@ -303,6 +312,7 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
               if (q[2] == q[2]) {
                 if (subtract) rejected.add(q);
                 if (fine) addFine(u0 + i, v, q);
+                countFree(u0 + i, v, q[2]);
               }
               continue;
             }

@@ -36,10 +36,18 @@ int PlaneSegmenter::residualRoot(int i) {
   return i;
 }
 
+void PlaneSegmenter::startFreeCounts() {
+  residual_bw_ = residual_bh_ = 0;
+  if (opt_.residual_min_pixels <= 0) return;
+  residual_bw_ = width_ / kResidualBlock, residual_bh_ = height_ / kResidualBlock;
+  residual_count_.assign(size_t(residual_bw_) * size_t(residual_bh_), 0);
+  residual_zsum_.assign(residual_count_.size(), 0.f);
+}
+
 void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation* out) {
   const int min_px = opt_.residual_min_pixels;
   if (min_px <= 0) return;
-  const int W = width_, H = height_;
+  const int W = width_;
   if (fine_.size_px <= 0) std::fill(coarse_fine_segments_.begin(), coarse_fine_segments_.end(), 0);
   // Free pixels: unclaimed and valid, or of candidates that finalFit() will
   // drop (under min_pixels): a narrow surface is often a string of such
@@ -60,34 +68,39 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
   // nodes whose free pixels' mean depths differ by less than a step (4
   // sigma of a difference, or 3 % of the depth, as LineExtractor's
   // occluding edges) are one piece.
-  constexpr int B = 4;
-  const int bw = W / B, bh = H / B, nb = bw * bh;
-  residual_count_.assign(size_t(nb), 0);
-  residual_zsum_.assign(size_t(nb), 0.f);
-  // Cell by cell: an interior cell whose pixels refinePixels() all took
-  // (no rejected pixel summed) holds none, which skips most of the image.
+  constexpr int B = kResidualBlock;
+  const int bw = residual_bw_, bh = residual_bh_, nb = bw * bh;
+  if (nb == 0) return;
+  // The pixels of no segment were counted as the passes before left them so
+  // (see planes.h); those of the candidates too small to keep are added here:
+  // a coarse candidate's in the cells where it took pixels in the refinement
+  // (later passes only take pixels from it), others' over their boxes.
   const int C0 = opt_.cell_size_px;
+  const int n_coarse = std::min(coarse_segment_count_, n_cand);
+  auto addSmall = [&](int u_begin, int u_end, int v_begin, int v_end, auto&& small) {
+    u_end = std::min(u_end, bw * B), v_end = std::min(v_end, bh * B);
+    for (int v = v_begin; v < v_end; ++v) {
+      const int32_t* lab = out->labels.ptr<int32_t>(v);
+      for (int u = u_begin; u < u_end; ++u)
+        if (small(lab[u])) countFree(u, v, xyz[3 * (size_t(v) * size_t(W) + size_t(u)) + 2]);
+    }
+  };
   for (int cy = 0; cy < coarse_.ny; ++cy)
     for (int cx = 0; cx < coarse_.nx; ++cx) {
       const size_t c = size_t(cy) * coarse_.nx + cx;
-      if (cell_interior_[c] && cell_aux_[c].n <= 0) continue;
-      const int u_end = std::min(cx + 1 == coarse_.nx ? W : (cx + 1) * C0, bw * B);
-      const int v_end = std::min(cy + 1 == coarse_.ny ? H : (cy + 1) * C0, bh * B);
-      for (int v = cy * C0; v < v_end; ++v) {
-        const int32_t* lab = out->labels.ptr<int32_t>(v);
-        const float* p = xyz + 3 * size_t(v) * size_t(W);
-        int* cnt = residual_count_.data() + size_t(v / B) * size_t(bw);
-        float* zs = residual_zsum_.data() + size_t(v / B) * size_t(bw);
-        // Most pixels are a kept segment's: one predictable branch each.
-        for (int u = cx * C0; u < u_end; ++u) {
-          if (!freeLabel(lab[u])) continue;
-          const float z = p[3 * u + 2];
-          if (!(z == z)) continue;
-          ++cnt[u / B];
-          zs[u / B] += z;
-        }
-      }
+      const int* cand = &cell_candidates_[10 * c];
+      bool any = false;
+      for (int i = 1; i <= cand[0]; ++i)
+        any = any || (cand[i] < n_coarse && residual_small_[size_t(cand[i]) + 1] && (cell_used_[c] >> (i - 1) & 1));
+      if (!any) continue;
+      addSmall(cx * C0, cx + 1 == coarse_.nx ? W : (cx + 1) * C0, cy * C0, cy + 1 == coarse_.ny ? height_ : (cy + 1) * C0,
+               [&](int l) { return l >= 0 && l < n_coarse && residual_small_[size_t(l) + 1]; });
     }
+  for (int s = n_coarse; s < n_cand; ++s) {
+    const Weighted& w = seg_weighted_[size_t(s)];
+    if (residual_small_[size_t(s) + 1] && w.count > 0 && w.u1 >= w.u0)
+      addSmall(w.u0, w.u1 + 1, w.v0, w.v1 + 1, [&](int l) { return l == s; });
+  }
   residual_parent_.resize(size_t(nb));
   int free_blocks = 0;
   for (int k = 0; k < nb; ++k) {
@@ -139,8 +152,7 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
     if (residual_parent_[size_t(k)] < 0) continue;
     const int c = residual_piece_px_[size_t(residual_parent_[size_t(k)])];
     if (c >= 0) continue;
-    // (Bounded by the count: with a cell size not a multiple of 4 a block
-    // can straddle a skipped cell, whose free pixels were not counted.)
+    // (Bounded by the count, which the passes kept exact: a guard.)
     const int u0 = (k % bw) * B, v0 = (k / bw) * B, piece = -c - 1;
     for (int v = v0; v < v0 + B; ++v)
       for (int u = u0; u < u0 + B; ++u)

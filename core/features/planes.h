@@ -422,7 +422,21 @@ class PlaneSegmenter {
   void residualPass(const OrganizedCloud& cloud, PlaneSegmentation* out);  // plane_residual.cpp
   int residualRoot(int pixel);
   // residualPass(): per 4 x 4 block its free pixels, their depth sum, its
-  // piece (union-find); the large pieces and their free pixels.
+  // piece (union-find); the large pieces and their free pixels. The counts
+  // and sums are kept by the passes that leave a valid pixel in no segment
+  // (refinePixels(), the fine pass, dissolveCreasePieces()) as they do, so
+  // the residual pass needs no scan of the labels of its own (it cost most
+  // of the pass on real frames: memory, not arithmetic).
+  static constexpr int kResidualBlock = 4;
+  int residual_bw_ = 0, residual_bh_ = 0;  // blocks across and down (0: not counting)
+  void startFreeCounts();
+  void countFree(int u, int v, float z, int sign = 1) {
+    const int bx = u / kResidualBlock, by = v / kResidualBlock;
+    if (bx >= residual_bw_ || by >= residual_bh_) return;  // (also when not counting)
+    const size_t k = size_t(by) * size_t(residual_bw_) + size_t(bx);
+    residual_count_[k] += sign;
+    residual_zsum_[k] += float(sign) * z;
+  }
   std::vector<int> residual_parent_, residual_count_, residual_piece_px_, residual_pieces_, residual_px_,
       residual_start_, residual_fill_;
   std::vector<float> residual_zsum_;

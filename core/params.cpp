@@ -51,6 +51,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Second pass over unclaimed pixels with cells this size (narrow surfaces; 8 finds table aprons, ~1 ms); 0 = off"},
       {"planes.residual_min_pixels", 1500, 0, 1e6, true,
        "Residual pass: pieces of unclaimed pixels of continuous depth this large are searched for planes (table legs, door leaves edge-on); 0 = off"},
+      {"planes.residual_absorb_px", 800, 0, 1e6, true,
+       "Residual pass: segments under this many pixels offer theirs to it too (a fragment of a narrow surface "
+       "joins the rest of it); at most min_pixels = only the segments dropped anyway"},
       {"planes.fine_max_tilt_deg", 3, 0, 90, false,
        "Fine pass: a region whose normal's standard error exceeds this is no segment (a strip of far wall fits any "
        "tilt); 0 = off"},

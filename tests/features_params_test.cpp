@@ -32,6 +32,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_DOUBLE_EQ(r.planes.crease_covariance, d.planes.crease_covariance);
   EXPECT_DOUBLE_EQ(r.planes.fine_max_tilt_deg, d.planes.fine_max_tilt_deg);
   EXPECT_EQ(r.planes.residual_min_pixels, d.planes.residual_min_pixels);
+  EXPECT_EQ(r.planes.residual_absorb_px, d.planes.residual_absorb_px);
   EXPECT_DOUBLE_EQ(r.planes.noise.disparity_sigma_px, d.planes.noise.disparity_sigma_px);
   EXPECT_EQ(r.outlines, d.outlines);
   EXPECT_DOUBLE_EQ(r.outline.simplify_px, d.outline.simplify_px);

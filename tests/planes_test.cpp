@@ -417,21 +417,24 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   if (recall_share) *recall_share = double(detected) / std::max(gt_total, 1);
 }
 
-// The bar is 95 %. Measured over 13 places with the defaults: 90.2 %
-// overall, 87.8 % within 3 m (89.3 and 85.7 % without the residual pass); with the fine pass (planes.fine_cell_size_px = 8,
-// off by default: it costs ~1 ms per 7-Scenes frame and splits more real
-// surfaces) 92.6 % and 93.9 %. The step split (plane_step.cpp) finds the door
+// The bar is 95 %. Measured over 13 places with the defaults: 91.8 %
+// overall and within 3 m (89.3 and 85.7 % without the residual pass, 90.2
+// and 87.8 % without its absorbing fragments); with the fine pass
+// (planes.fine_cell_size_px = 8, off by default: it costs ~1 ms per 7-Scenes
+// frame and splits more real surfaces) 93.4 % and 95.9 %. The step split (plane_step.cpp) finds the door
 // frames 2 cm proud of their walls at 3.2-3.4 m (+2), and of isolated parts
 // (plane_step_isolated.cpp) the bookcase backs 2 cm off their wall at 3.5 m
 // between their shelves at the image border (+2). The misses left: door
 // leaves and their edges seen edge-on or narrower than a cell (4), shelf
 // boards and cabinet sides with under 2000 valid pixels (3), a door open
-// 20 deg grown into its wall at 3.3 m, a door frame at 2.4 m, a shelf side
-// at 3.1 m; without the fine pass also table aprons, a leg and a sofa
-// side (the residual pass finds one leg's face). The bounds hold what is achieved, so a regression shows.
+// 20 deg grown into its wall at 3.3 m, a shelf side at 3.1 m; without the
+// fine pass also a table apron and a leg (the residual pass finds one leg's
+// face, a sofa side and a door frame 2 cm proud of its wall at 2.4 m). The
+// bounds hold what is achieved (112 and 45 planes), so a regression shows;
+// FACET_PLANES_SET's variants are scored against them too.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   // The defaults, or FACET_PLANES_SET's values (options_from_env.h).
-  scoreAgainstGroundTruth(test::featureOptionsFromEnv().planes, 0.88, 0.84);
+  scoreAgainstGroundTruth(test::featureOptionsFromEnv().planes, 0.915, 0.915);
 }
 
 // The mean NEES of a scoring with these options (same bounds as the
@@ -531,17 +534,33 @@ TEST(PlaneSegmenter, TheStepSmoothingFindsFarStepParts) {
 
 // The residual pass (planes.residual_min_pixels, plane_residual.cpp): the
 // pixels still unclaimed, in pieces of continuous depth, searched for planes
-// by RANSAC. Measured on the same frames: recall 89.3 -> 90.2 % (a table
-// leg's face at 1.2 m, 20 px wide), mean NEES 4.30 -> 4.28, under- and
-// over-segmentation unchanged. (At 1000 px: 91.8 %, also a sofa side and
-// another leg, but the recogniser then loses a synthetic "both" query, under
-// its bar.)
+// by RANSAC. Measured on the same frames: recall 89.3 -> 91.8 % (a table
+// leg's face at 1.2 m, 20 px wide; with the fragments it absorbs, below, a
+// sofa side and a door frame), mean NEES 4.30 -> 4.30.
 TEST(PlaneSegmenter, TheResidualPassFindsNarrowSurfaces) {
   PlaneSegmenterOptions off;
   off.residual_min_pixels = 0;
   double nees_without = 0, recall_without = 0;
   scoreAgainstGroundTruth(off, 0.88, 0.84, &nees_without, nullptr, nullptr, nullptr, &recall_without);
   EXPECT_GT(defaultScores().recall, recall_without);
+  EXPECT_LT(defaultMeanNees(), 1.02 * nees_without);
+}
+
+// Fragments (planes.residual_absorb_px = 800): segments under 800 px offer
+// their pixels to the residual pass, and give up those its planes take. A
+// narrow surface's plane often has such a fragment beside its unclaimed
+// rest, cut off by a neighbour's gate. Measured on the same frames: recall
+// 90.2 -> 91.8 % (a door frame 2 cm proud of its wall at 2.4 m, whose 748 px
+// fragment fitted 12 deg off, and a sofa's side at 2.5 m), segments more
+// than 10 deg off their plane 13 -> 12, mean NEES 4.28 -> 4.30. (At 1200 px
+// a 1000-1200 px segment is taken apart and the mean NEES is 6.0.)
+TEST(PlaneSegmenter, TheResidualPassJoinsFragmentsToTheirSurfaces) {
+  PlaneSegmenterOptions off;
+  off.residual_absorb_px = 0;
+  double nees_without = 0, off_plane_without = 0, recall_without = 0;
+  scoreAgainstGroundTruth(off, 0.88, 0.84, &nees_without, &off_plane_without, nullptr, nullptr, &recall_without);
+  EXPECT_GT(defaultScores().recall, recall_without);
+  EXPECT_LE(defaultScores().off_plane, off_plane_without);
   EXPECT_LT(defaultMeanNees(), 1.02 * nees_without);
 }
 

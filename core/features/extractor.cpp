@@ -21,6 +21,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.fine_cell_size_px = p.getInt("planes.fine_cell_size_px");
   o.planes.fine_max_tilt_deg = p.get("planes.fine_max_tilt_deg");
   o.planes.residual_min_pixels = p.getInt("planes.residual_min_pixels");
+  o.planes.residual_absorb_px = p.getInt("planes.residual_absorb_px");
   o.planes.split_model_fraction = p.get("planes.split_model_fraction");
   o.planes.see_through_m = p.get("planes.see_through_m");
   o.planes.step_seed_sigmas = p.get("planes.step_seed_sigmas");

@@ -49,14 +49,18 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
   if (min_px <= 0) return;
   const int W = width_;
   if (fine_.size_px <= 0) std::fill(coarse_fine_segments_.begin(), coarse_fine_segments_.end(), 0);
-  // Free pixels: unclaimed and valid, or of candidates that finalFit() will
-  // drop (under min_pixels): a narrow surface is often a string of such
-  // fragments. (Their sums need no update: they stay under min_pixels.)
+  // Free pixels: unclaimed and valid, or of candidates under
+  // residual_absorb_px: a narrow surface is often a string of fragments
+  // that finalFit() drops (under min_pixels), or has one just over it
+  // which a neighbour's gate cut off from the rest (a door frame 2 cm proud
+  // of its wall at 2.4 m, a sofa's side). A residual plane that takes a kept
+  // candidate's pixels takes them out of its moments too.
   const float* xyz = cloud.xyz_m.data();
   const int n_cand = int(seg_weighted_.size());
   residual_small_.resize(size_t(n_cand) + 1);
   residual_small_[0] = 1;  // label -1
-  for (int s = 0; s < n_cand; ++s) residual_small_[size_t(s) + 1] = seg_weighted_[size_t(s)].count < opt_.min_pixels;
+  const int absorb_below = std::max(opt_.min_pixels, opt_.residual_absorb_px);
+  for (int s = 0; s < n_cand; ++s) residual_small_[size_t(s) + 1] = seg_weighted_[size_t(s)].count < absorb_below;
   auto freeLabel = [&](int l) { return l < n_cand && residual_small_[size_t(l + 1)]; };
   auto isFree = [&](int u, int v) {
     const float z = xyz[3 * (size_t(v) * size_t(W) + size_t(u)) + 2];
@@ -185,6 +189,8 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
            rmsToPlane(in, f.n, f.rho) <= slack * opt_.residual_max_normalised_rms * sigma;
   };
   Lcg rng{0x9e3779b97f4a7c15ull};
+  const int n_cells = int(coarse_.sums.size());
+  residual_taken_.clear();
   for (size_t k = 0; k < residual_pieces_.size(); ++k) {
     // The piece's pixels still free, compacted in place as planes take theirs.
     int* px = residual_px_.data() + residual_start_[k];
@@ -251,13 +257,29 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
           continue;
         }
         const int u = idx % W, v = idx / W;
+        const int old = out->labels.at<int32_t>(v, u);
         out->labels.at<int32_t>(v, u) = q;
         const int cx = std::min(u / C, coarse_.nx - 1), cy = std::min(v / C, coarse_.ny - 1);
-        step_moved_[size_t(cy) * size_t(coarse_.nx) + size_t(cx)].add(p);
+        const int cell = cy * coarse_.nx + cx;
+        step_moved_[size_t(cell)].add(p);
+        if (old >= 0 && seg_weighted_[size_t(old)].count >= opt_.min_pixels)
+          residual_taken_.push_back({old * n_cells + cell, idx});
         Weighted& a = seg_weighted_[size_t(q)];
         a.u0 = std::min(a.u0, u), a.u1 = std::max(a.u1, u), a.v0 = std::min(a.v0, v), a.v1 = std::max(a.v1, v);
       }
       n = kept;
+      // Pixels of a kept candidate (under residual_absorb_px): out of its
+      // moments, per cell (those of one under min_pixels need not: dropped).
+      const size_t parts_before = cell_parts_.size();
+      std::sort(residual_taken_.begin(), residual_taken_.end());
+      for (size_t b = 0; b < residual_taken_.size();) {
+        const int key = residual_taken_[b].first;
+        Sums m;
+        for (; b < residual_taken_.size() && residual_taken_[b].first == key; ++b)
+          m.add(xyz + 3 * size_t(residual_taken_[b].second));
+        takeCellSums(key / n_cells, key % n_cells, m, parts_before);
+      }
+      residual_taken_.clear();
       for (size_t c = 0; c < step_moved_.size(); ++c) {
         const Sums& m = step_moved_[c];
         if (m.n <= 0) continue;

@@ -306,6 +306,20 @@ void PlaneSegmenter::collectStepPixels(const OrganizedCloud& cloud, const PlaneS
     }
 }
 
+void PlaneSegmenter::takeCellSums(int L, int c, const Sums& m, size_t parts_end) {
+  addWeighted(m, L, -1);
+  const int* cand = &cell_candidates_[10 * size_t(c)];
+  if (cand[0] == 1 && cand[1] == L) {
+    cell_inliers_[size_t(c)].subtract(m);
+    return;
+  }
+  for (size_t k = 0; k < parts_end; ++k)
+    if (cell_parts_[k].cell == c && cell_parts_[k].segment == L) {
+      cell_parts_[k].sums.subtract(m);
+      return;
+    }
+}
+
 void PlaneSegmenter::moveStepPixels(const OrganizedCloud& cloud, PlaneSegmentation* out, int L, double offset_m) {
   // The new candidate: the segment's plane moved by the step.
   const int q = int(seg_fit_.size());
@@ -335,18 +349,8 @@ void PlaneSegmenter::moveStepPixels(const OrganizedCloud& cloud, PlaneSegmentati
   for (size_t c = 0; c < step_moved_.size(); ++c) {
     const Sums& m = step_moved_[c];
     if (m.n <= 0) continue;
-    addWeighted(m, L, -1);
+    takeCellSums(L, int(c), m, parts_before);
     addWeighted(m, q);
-    const int* cand = &cell_candidates_[10 * c];
-    if (cand[0] == 1 && cand[1] == L) {
-      cell_inliers_[c].subtract(m);
-    } else {
-      for (size_t k = 0; k < parts_before; ++k)
-        if (cell_parts_[k].cell == int(c) && cell_parts_[k].segment == L) {
-          cell_parts_[k].sums.subtract(m);
-          break;
-        }
-    }
     cell_parts_.push_back({q, m, int(c)});
   }
 }

@@ -52,6 +52,7 @@ void PlaneSegmenterOptions::Check() const {
        "fine_cell_size_px must divide cell_size_px");
   need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
   need(residual_min_pixels >= 0, "residual_min_pixels must be >= 0");
+  need(residual_absorb_px >= 0, "residual_absorb_px must be >= 0");
   need(residual_max_normalised_rms > 0, "residual_max_normalised_rms must be > 0");
   need(residual_min_width_px >= 0, "residual_min_width_px must be >= 0");
   need(residual_max_planes >= 1 && residual_max_planes <= 16, "residual_max_planes must be in [1, 16]");

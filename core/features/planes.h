@@ -57,6 +57,8 @@
 //     many pixels, its normal is fixed by them (fine_max_tilt_deg), they
 //     scatter about it as the noise does and it is at least
 //     residual_min_width_px wide: a table leg's face 20 px wide at 1.2 m.
+//     Candidates under residual_absorb_px offer their pixels too (a door
+//     frame's fragment, a sofa side's), and give up those a plane takes.
 //  4. Each segment is refitted from all its pixels by weighted PCA (weights
 //     1 / sigma_i^2 along the region plane's normal, applied per cell at the
 //     centroid of the cell's pixels of that segment, which is what makes the
@@ -214,8 +216,18 @@ struct PlaneSegmenterOptions {
   // On synthetic frames recall 89.3 -> 90.2 %, mean NEES 4.30 -> 4.28 (1000:
   // 91.8 %, but the recogniser loses a synthetic "both" query, under its
   // bar); it costs 16 % of the segmenter's instructions on 7-Scenes frames
-  // (callgrind), where a fifth of the pixels are unclaimed.
+  // (callgrind), where a fifth of the pixels are unclaimed (10 % since the
+  // passes before count the free pixels for it).
   int residual_min_pixels = 1500;
+  // Candidates under this many pixels offer theirs to the residual pass too
+  // (those under min_pixels always do): a narrow surface's plane often has
+  // a fragment of 500-800 px beside the unclaimed rest, cut off by a
+  // neighbour's gate (a door frame 2 cm proud of its wall at 2.4 m, a
+  // sofa's side). On synthetic frames recall 90.2 -> 91.8 %, mean NEES 4.28
+  // -> 4.30, segments over 10 deg off their plane 13 -> 12 (a door frame's
+  // fragment, 12 deg off, is now part of it); at 1200 a 1000-1200 px
+  // segment is taken apart and the NEES is 6.
+  int residual_absorb_px = 800;
   int residual_max_planes = 3;
   // A residual plane also needs its pixels to scatter about it as the noise
   // does (RMS distance / sigma_n), which a plane through two surfaces (a
@@ -419,6 +431,10 @@ class PlaneSegmenter {
   // Lists candidate s in coarse_fine_segments_ of the 3 x 3 coarse cells
   // around (kx, ky), for mergeCoplanar()'s neighbourhood (plane_fine.cpp).
   void listAroundCoarseCell(int kx, int ky, int s);
+  // Takes points m of coarse cell c out of candidate L: its moments and the
+  // cell's cluster of it (cell_inliers_, or its part among cell_parts_[0,
+  // parts_end)). For pixels another candidate takes over (plane_step.cpp).
+  void takeCellSums(int L, int c, const Sums& m, size_t parts_end);
   void residualPass(const OrganizedCloud& cloud, PlaneSegmentation* out);  // plane_residual.cpp
   int residualRoot(int pixel);
   // residualPass(): per 4 x 4 block its free pixels, their depth sum, its
@@ -441,6 +457,7 @@ class PlaneSegmenter {
       residual_start_, residual_fill_;
   std::vector<float> residual_zsum_;
   std::vector<uint8_t> residual_small_;
+  std::vector<std::pair<int, int>> residual_taken_;  // (candidate * cells + cell, pixel) a residual plane took from
   void dissolveCreasePieces(const OrganizedCloud& cloud, PlaneSegmentation* out);  // plane_dissolve.cpp
   // dissolveCreasePieces(): a piece's pixels (v * width + u), the neighbour
   // each goes to (-1 none), and (coarse cell, index) of those that go.

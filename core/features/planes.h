@@ -213,11 +213,12 @@ struct PlaneSegmenterOptions {
   // residual_max_planes per piece; each needs this many pixels and a normal
   // its pixels fix, fine_max_tilt_deg): a table leg's faces, a door leaf
   // seen edge-on. 0: off.
-  // On synthetic frames recall 89.3 -> 90.2 %, mean NEES 4.30 -> 4.28 (1000:
-  // 91.8 %, but the recogniser loses a synthetic "both" query, under its
-  // bar); it costs 16 % of the segmenter's instructions on 7-Scenes frames
-  // (callgrind), where a fifth of the pixels are unclaimed (10 % since the
-  // passes before count the free pixels for it).
+  // On synthetic frames recall 89.3 -> 90.2 % alone, 91.8 % with
+  // residual_absorb_px, mean NEES 4.30 -> 4.30 (at 1000 px without absorbing
+  // the recogniser lost a synthetic "both" query, under its bar). With
+  // absorbing it adds 17 % to the segmenter's instructions on 7-Scenes
+  // frames (callgrind), where a fifth of the pixels are unclaimed; the
+  // passes before count the free pixels for it, so it scans no labels.
   int residual_min_pixels = 1500;
   // Candidates under this many pixels offer theirs to the residual pass too
   // (those under min_pixels always do): a narrow surface's plane often has

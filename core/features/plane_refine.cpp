@@ -164,13 +164,12 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
       if (n_cand == 0) {
         for (int v = v_begin; v < v_end; ++v) {
           std::fill_n(out->labels.ptr<int32_t>(v) + u_begin, u_end - u_begin, -1);
-          if (!fine && !counting) continue;
-          const float* p = cloud.at(u_begin, v);
-          for (int u = u_begin; u < u_end; ++u, p += 3)
-            if (p[2] == p[2]) {
-              if (fine) addFine(u, v, p);
-              countFree(u, v, p[2]);
-            }
+          if (fine) {
+            const float* p = cloud.at(u_begin, v);
+            for (int u = u_begin; u < u_end; ++u, p += 3)
+              if (p[2] == p[2]) addFine(u, v, p);
+          }
+          if (counting) countFreeRun(cloud.at(0, v), u_begin, u_end, v);
         }
         continue;
       }

@@ -85,8 +85,20 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
     u_end = std::min(u_end, bw * B), v_end = std::min(v_end, bh * B);
     for (int v = v_begin; v < v_end; ++v) {
       const int32_t* lab = out->labels.ptr<int32_t>(v);
-      for (int u = u_begin; u < u_end; ++u)
-        if (small(lab[u])) countFree(u, v, xyz[3 * (size_t(v) * size_t(W) + size_t(u)) + 2]);
+      const float* p = xyz + 3 * size_t(v) * size_t(W);
+      int* cnt = residual_count_.data() + size_t(v / B) * size_t(bw);
+      float* zs = residual_zsum_.data() + size_t(v / B) * size_t(bw);
+      // Summed per block in registers: one add to each block's count, not
+      // one per pixel (a chain through memory).
+      for (int u0 = u_begin; u0 < u_end;) {
+        const int bx = u0 / B, u1 = std::min(u_end, (bx + 1) * B);
+        int n = 0;
+        float z = 0;
+        for (int u = u0; u < u1; ++u)
+          if (small(lab[u])) ++n, z += p[3 * u + 2];
+        cnt[bx] += n, zs[bx] += z;
+        u0 = u1;
+      }
     }
   };
   for (int cy = 0; cy < coarse_.ny; ++cy)

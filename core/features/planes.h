@@ -454,6 +454,25 @@ class PlaneSegmenter {
     residual_count_[k] += sign;
     residual_zsum_[k] += float(sign) * z;
   }
+  // countFree() for every valid pixel of row v in [u_begin, u_end), summed
+  // per block first (row: the row's points).
+  void countFreeRun(const float* row, int u_begin, int u_end, int v) {
+    if (v / kResidualBlock >= residual_bh_) return;
+    u_end = std::min(u_end, residual_bw_ * kResidualBlock);
+    int* cnt = residual_count_.data() + size_t(v / kResidualBlock) * size_t(residual_bw_);
+    float* zs = residual_zsum_.data() + size_t(v / kResidualBlock) * size_t(residual_bw_);
+    for (int u0 = u_begin; u0 < u_end;) {
+      const int bx = u0 / kResidualBlock, u1 = std::min(u_end, (bx + 1) * kResidualBlock);
+      int n = 0;
+      float z = 0;
+      for (int u = u0; u < u1; ++u) {
+        const float zu = row[3 * u + 2];
+        if (zu == zu) ++n, z += zu;
+      }
+      cnt[bx] += n, zs[bx] += z;
+      u0 = u1;
+    }
+  }
   std::vector<int> residual_parent_, residual_count_, residual_piece_px_, residual_pieces_, residual_px_,
       residual_start_, residual_fill_;
   std::vector<float> residual_zsum_;

@@ -169,7 +169,10 @@ void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation
             for (int u = u_begin; u < u_end; ++u, p += 3)
               if (p[2] == p[2]) addFine(u, v, p);
           }
-          if (counting) countFreeRun(cloud.at(0, v), u_begin, u_end, v);
+          if (counting) {
+            const float* row = cloud.at(0, v);
+            countFreeRun(row, u_begin, u_end, v, [row](int u) { return row[3 * u + 2] == row[3 * u + 2]; });
+          }
         }
         continue;
       }

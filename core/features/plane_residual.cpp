@@ -81,24 +81,11 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
   // (later passes only take pixels from it), others' over their boxes.
   const int C0 = opt_.cell_size_px;
   const int n_coarse = std::min(coarse_segment_count_, n_cand);
+  // (A labelled pixel is valid: the gates reject NaN.)
   auto addSmall = [&](int u_begin, int u_end, int v_begin, int v_end, auto&& small) {
-    u_end = std::min(u_end, bw * B), v_end = std::min(v_end, bh * B);
-    for (int v = v_begin; v < v_end; ++v) {
+    for (int v = v_begin; v < std::min(v_end, bh * B); ++v) {
       const int32_t* lab = out->labels.ptr<int32_t>(v);
-      const float* p = xyz + 3 * size_t(v) * size_t(W);
-      int* cnt = residual_count_.data() + size_t(v / B) * size_t(bw);
-      float* zs = residual_zsum_.data() + size_t(v / B) * size_t(bw);
-      // Summed per block in registers: one add to each block's count, not
-      // one per pixel (a chain through memory).
-      for (int u0 = u_begin; u0 < u_end;) {
-        const int bx = u0 / B, u1 = std::min(u_end, (bx + 1) * B);
-        int n = 0;
-        float z = 0;
-        for (int u = u0; u < u1; ++u)
-          if (small(lab[u])) ++n, z += p[3 * u + 2];
-        cnt[bx] += n, zs[bx] += z;
-        u0 = u1;
-      }
+      countFreeRun(xyz + 3 * size_t(v) * size_t(W), u_begin, u_end, v, [&](int u) { return small(lab[u]); });
     }
   };
   for (int cy = 0; cy < coarse_.ny; ++cy)

@@ -454,9 +454,12 @@ class PlaneSegmenter {
     residual_count_[k] += sign;
     residual_zsum_[k] += float(sign) * z;
   }
-  // countFree() for every valid pixel of row v in [u_begin, u_end), summed
-  // per block first (row: the row's points).
-  void countFreeRun(const float* row, int u_begin, int u_end, int v) {
+  // countFree() for the pixels u of row v in [u_begin, u_end) that take(u)
+  // accepts (valid ones only; row: the row's points), summed per block in
+  // registers first: one add to each block's count, not a chain through
+  // memory per pixel.
+  template <class Take>
+  void countFreeRun(const float* row, int u_begin, int u_end, int v, Take&& take) {
     if (v / kResidualBlock >= residual_bh_) return;
     u_end = std::min(u_end, residual_bw_ * kResidualBlock);
     int* cnt = residual_count_.data() + size_t(v / kResidualBlock) * size_t(residual_bw_);
@@ -465,10 +468,8 @@ class PlaneSegmenter {
       const int bx = u0 / kResidualBlock, u1 = std::min(u_end, (bx + 1) * kResidualBlock);
       int n = 0;
       float z = 0;
-      for (int u = u0; u < u1; ++u) {
-        const float zu = row[3 * u + 2];
-        if (zu == zu) ++n, z += zu;
-      }
+      for (int u = u0; u < u1; ++u)
+        if (take(u)) ++n, z += row[3 * u + 2];
       cnt[bx] += n, zs[bx] += z;
       u0 = u1;
     }

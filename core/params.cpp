@@ -54,6 +54,9 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"planes.residual_absorb_px", 800, 0, 1e6, true,
        "Residual pass: segments under this many pixels offer theirs to it too (a fragment of a narrow surface "
        "joins the rest of it); at most min_pixels = only the segments dropped anyway"},
+      {"planes.residual_step_sigmas", 5, 0, 100, false,
+       "Residual pass: neighbouring 4 px blocks whose inverse depths bend by more than this many std. errors "
+       "are apart (a table's legs 35 mm behind its apron); 0 = off"},
       {"planes.fine_max_tilt_deg", 3, 0, 90, false,
        "Fine pass: a region whose normal's standard error exceeds this is no segment (a strip of far wall fits any "
        "tilt); 0 = off"},
@@ -76,6 +79,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "Region growing: a cell's normal also within this many of its standard errors (+5 deg) of the region's "
        "(8, the default, stops a door open 20 deg at 3.3 m growing into its wall); 0 = off"},
       {"planes.merge_angle_deg", 5, 0.1, 89, false, "Regions whose normals are within this and whose points fit merge"},
+      {"planes.merge_max_chi2_ratio", 4, 0, 1e6, false,
+       "Coplanar segments merge only if their joint fit's mean squared residual is at most this times theirs apart "
+       "(a table's apron and its leg's face 35 mm behind); 0 = off"},
       {"planes.pixel_distance_sigmas", 3, 0.5, 20, false, "A pixel joins a plane within this many sigma of it"},
       {"planes.normalised_assignment", 0, 0, 1, false,
        "A pixel within several planes' noise joins the nearest in units of each plane's noise (1) or in metres (0, the default)"},

@@ -15,6 +15,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_EQ(r.planes.min_pixels, d.planes.min_pixels);
   EXPECT_DOUBLE_EQ(r.planes.grow_max_angle_deg, d.planes.grow_max_angle_deg);
   EXPECT_DOUBLE_EQ(r.planes.merge_angle_deg, d.planes.merge_angle_deg);
+  EXPECT_DOUBLE_EQ(r.planes.merge_max_chi2_ratio, d.planes.merge_max_chi2_ratio);
   EXPECT_DOUBLE_EQ(r.planes.pixel_distance_sigmas, d.planes.pixel_distance_sigmas);
   EXPECT_DOUBLE_EQ(r.planes.covariance_inflation, d.planes.covariance_inflation);
   EXPECT_DOUBLE_EQ(r.planes.robust_cluster_sigmas, d.planes.robust_cluster_sigmas);
@@ -33,6 +34,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_DOUBLE_EQ(r.planes.fine_max_tilt_deg, d.planes.fine_max_tilt_deg);
   EXPECT_EQ(r.planes.residual_min_pixels, d.planes.residual_min_pixels);
   EXPECT_EQ(r.planes.residual_absorb_px, d.planes.residual_absorb_px);
+  EXPECT_DOUBLE_EQ(r.planes.residual_step_sigmas, d.planes.residual_step_sigmas);
   EXPECT_DOUBLE_EQ(r.planes.noise.disparity_sigma_px, d.planes.noise.disparity_sigma_px);
   EXPECT_EQ(r.outlines, d.outlines);
   EXPECT_DOUBLE_EQ(r.outline.simplify_px, d.outline.simplify_px);

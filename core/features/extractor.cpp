@@ -22,6 +22,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.fine_max_tilt_deg = p.get("planes.fine_max_tilt_deg");
   o.planes.residual_min_pixels = p.getInt("planes.residual_min_pixels");
   o.planes.residual_absorb_px = p.getInt("planes.residual_absorb_px");
+  o.planes.residual_step_sigmas = p.get("planes.residual_step_sigmas");
   o.planes.split_model_fraction = p.get("planes.split_model_fraction");
   o.planes.see_through_m = p.get("planes.see_through_m");
   o.planes.step_seed_sigmas = p.get("planes.step_seed_sigmas");
@@ -32,6 +33,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.grow_max_angle_deg = p.get("planes.grow_max_angle_deg");
   o.planes.grow_angle_sigmas = p.get("planes.grow_angle_sigmas");
   o.planes.merge_angle_deg = p.get("planes.merge_angle_deg");
+  o.planes.merge_max_chi2_ratio = p.get("planes.merge_max_chi2_ratio");
   o.planes.pixel_distance_sigmas = p.get("planes.pixel_distance_sigmas");
   o.planes.normalised_assignment = p.getInt("planes.normalised_assignment") != 0;
   o.planes.covariance_inflation = p.get("planes.covariance_inflation");

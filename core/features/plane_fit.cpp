@@ -106,8 +106,12 @@ void PlaneSegmenter::fitSegment(int s, PlaneSegment* out_seg) {
     const Eigen::Vector3d& fallback = seg_fit_[size_t(origin)].n;
     // A step split off a larger plane (plane_step.cpp) is parallel to it:
     // a door frame 9 px wide at 3.4 m fits its own normal 60-75 deg off
-    // (the noise across its width), so it keeps its parent's.
-    planeFromMoments(M, true, &fallback, &seg, &seg_info_[size_t(s)], isStepCandidate(origin) ? &fallback : nullptr);
+    // (the noise across its width), so it keeps its parent's. A residual
+    // plane keeps its own (plane_residual.cpp): fitted with the depth
+    // noise's bias removed and without its edge pixels, where this weighted
+    // fit of a strip 9 px wide (a table's apron at 1.75 m) is 5 deg off.
+    const bool keep_normal = isStepCandidate(origin) || origin >= residual_first_;
+    planeFromMoments(M, true, &fallback, &seg, &seg_info_[size_t(s)], keep_normal ? &fallback : nullptr);
     const Eigen::Vector3d& n = seg.n_camera;
     seg.centroid_camera_m = Eigen::Vector3d(a.s[0], a.s[1], a.s[2]) / a.count;
     seg.pixel_count = a.count;
@@ -226,6 +230,25 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
     }
     return false;
   };
+  // The two must still be one plane: the tests above widen with each
+  // plane's own uncertainty, which across a narrow strip is large (a table's
+  // apron, 9 px tall at 1.75 m, passed them with its leg's face, parallel
+  // and 35 mm behind). Their joint fit's mean weighted squared residual may
+  // be at most merge_max_chi2_ratio times what the two fits leave apart.
+  const double max_ratio = opt_.merge_max_chi2_ratio;
+  auto fitTogether = [&](int a, const PlaneSegment& pa, int b, const PlaneSegment& pb) {
+    if (max_ratio <= 0) return true;
+    const Weighted &wa = seg_weighted_[size_t(a)], &wb = seg_weighted_[size_t(b)];
+    const Eigen::Matrix4d M = momentMatrix(wa.wpp, wa.wp, wa.w) + momentMatrix(wb.wpp, wb.wp, wb.w);
+    const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
+    const Eigen::Matrix3d C = M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C, Eigen::EigenvaluesOnly);
+    const double count = double(wa.count) + double(wb.count);
+    const double joint = M(3, 3) * std::max(es.eigenvalues()(0), 0.0) / count;
+    const double apart = (pa.normalised_rms * pa.normalised_rms * wa.count +
+                          pb.normalised_rms * pb.normalised_rms * wb.count) / count;
+    return joint <= max_ratio * apart;
+  };
   const double cos_merge = std::cos(opt_.merge_angle_deg * kDegToRad);
   bool any = false;
   for (int a = 0; a < S; ++a)
@@ -257,7 +280,7 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
           std::abs(pb.n_camera.dot(pa.centroid_camera_m) - pb.rho_m) > tb)
         continue;
       const int ra = root(a), rb = root(b);
-      if (ra == rb || splitApart(a, b)) continue;
+      if (ra == rb || splitApart(a, b) || !fitTogether(a, pa, b, pb)) continue;
       seg_merge_parent_[size_t(std::max(ra, rb))] = std::min(ra, rb);
       any = true;
     }

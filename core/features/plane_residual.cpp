@@ -26,6 +26,13 @@ struct Lcg {
   }
 };
 
+// The blocks whose inverse depths' bend is tested (see residualPass()) hold
+// at least this many free pixels of 16.
+constexpr int kFullBlock = 12;
+// A residual plane's normal comes from its inner pixels when they are at
+// least this fraction of its pixels (see residualPass()).
+constexpr double kMinInnerFraction = 0.3;
+
 }  // namespace
 
 int PlaneSegmenter::residualRoot(int i) {
@@ -114,15 +121,40 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
   if (free_blocks * B * B / 4 < min_px) return;
   const double sz1 = noise_.sigmaZ(1.0);  // sigma_z = sz1 z^2
   const double k_diff = 4 * std::sqrt(2.0) * sz1;
+  auto meanZ = [&](int k) { return double(residual_zsum_[size_t(k)]) / residual_count_[size_t(k)]; };
+  auto continuous = [&](double za, double zb) {
+    const double zm = std::min(za, zb);
+    return std::abs(za - zb) < std::max(0.03 * zm, k_diff * zm * zm);
+  };
+  // A step smaller than that (a table's legs 35 mm behind its apron at
+  // 1.75 m, where 3 % is 52 mm) shows in the second difference of inverse
+  // depth along a row or column of blocks, which is zero on any plane
+  // (inverse depth is linear in the image over a plane). Its noise: sz1 per
+  // pixel (sigma_z / z^2), over a block's mean 1 / sqrt(count), through (1,
+  // -2, 1). Only full blocks are tested: a partial block's pixels are not
+  // centred in it, which puts its mean off the line by their offset times
+  // the slope, large on a surface seen at a grazing angle.
+  const double step_sigmas2 = opt_.residual_step_sigmas * opt_.residual_step_sigmas;
+  auto bends = [&](int prev, int a, int b) {
+    if (step_sigmas2 <= 0 || prev < 0 || residual_parent_[size_t(prev)] < 0) return false;
+    const int cp = residual_count_[size_t(prev)], ca = residual_count_[size_t(a)], cb = residual_count_[size_t(b)];
+    if (std::min({cp, ca, cb}) < kFullBlock || !continuous(meanZ(prev), meanZ(a))) return false;
+    const double e = 1 / meanZ(b) - 2 / meanZ(a) + 1 / meanZ(prev);
+    return e * e > step_sigmas2 * sz1 * sz1 * (1.0 / cp + 4.0 / ca + 1.0 / cb);
+  };
   for (int by = 0; by < bh; ++by)
     for (int bx = 0; bx < bw; ++bx) {
       const int k = by * bw + bx;
       if (residual_parent_[size_t(k)] < 0) continue;
-      const double z = residual_zsum_[size_t(k)] / residual_count_[size_t(k)];
-      for (const int j : {bx + 1 < bw ? k + 1 : -1, by + 1 < bh ? k + bw : -1}) {
-        if (j < 0 || residual_parent_[size_t(j)] < 0) continue;
-        const double zj = residual_zsum_[size_t(j)] / residual_count_[size_t(j)], zm = std::min(z, zj);
-        if (!(std::abs(z - zj) < std::max(0.03 * zm, k_diff * zm * zm))) continue;
+      const double z = meanZ(k);
+      for (const int step : {1, bw}) {
+        if (step == 1 ? bx + 1 >= bw : by + 1 >= bh) continue;
+        const int j = k + step;
+        if (residual_parent_[size_t(j)] < 0 || !continuous(z, meanZ(j))) continue;
+        // The blocks before k and after j in the row or column, if any.
+        const int before = step == 1 ? (bx > 0 ? k - 1 : -1) : k - bw;
+        const int after = step == 1 ? (bx + 2 < bw ? j + 1 : -1) : (by + 2 < bh ? j + bw : -1);
+        if (bends(before, k, j) || bends(after, j, k)) continue;
         const int ra = residualRoot(k), rb = residualRoot(j);
         if (ra != rb) residual_parent_[size_t(std::max(ra, rb))] = std::min(ra, rb);
       }
@@ -238,6 +270,31 @@ void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation
       if (in.n < min_px) break;
       fit = fitPlane(in, true, ray_noise2_);  // (faces the camera)
       if (!fit.ok || !accepted(fit, in, in.n, 1.0)) break;
+      // Its normal from its inner pixels, those whose 4 neighbours it takes
+      // too: a strip's edge rows are biased (an edge pixel's depth mixes
+      // both sides; along a table's apron, 9 px tall at 1.75 m, its top row
+      // lies 2 mm behind it), and with a few rows across, one such row
+      // tilts the fit by degrees (2.4 deg; 0.7 without the edge pixels).
+      // The acceptance tests above stay with all the pixels.
+      {
+        const PixelPlane pf = pixelPlane(fit);
+        auto takes = [&](int u, int v) {
+          return u >= 0 && v >= 0 && u < W && v < height_ && isFree(u, v) &&
+                 gated(pf, xyz + 3 * (size_t(v) * size_t(W) + size_t(u)));
+        };
+        Sums inner;
+        for (int i = 0; i < n; ++i) {
+          const int idx = px[i], u = idx % W, v = idx / W;
+          if (takes(u, v) && takes(u - 1, v) && takes(u + 1, v) && takes(u, v - 1) && takes(u, v + 1))
+            inner.add(xyz + 3 * size_t(idx));
+        }
+        // (Too few inner pixels: a strip 2-3 px wide, whose normal the test
+        // of its own fit's tilt would not pass anyway.)
+        if (inner.n >= kMinInnerFraction * in.n) {
+          const Fit fi = fitPlane(inner, true, ray_noise2_);
+          if (fi.ok) fit.n = fi.n, fit.rho = fi.n.dot(fit.centroid);
+        }
+      }
       // The new candidate and its pixels, summed per coarse cell.
       const int q = int(seg_fit_.size());
       seg_fit_.push_back(fit);

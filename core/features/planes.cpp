@@ -38,6 +38,7 @@ void PlaneSegmenterOptions::Check() const {
   need(offset_mean_sigmas > 0 && offset_model_fraction >= 0, "offset test bounds must be positive");
   need(merge_gap_cells >= 0 && merge_gap_cells <= 8, "merge_gap_cells must be in [0, 8]");
   need(merge_angle_deg > 0 && merge_angle_deg < 90, "merge_angle_deg must be in (0, 90)");
+  need(merge_max_chi2_ratio >= 0, "merge_max_chi2_ratio must be >= 0");
   need(pixel_distance_sigmas > 0 && pixel_distance_floor_m >= 0, "pixel distance bounds must be positive");
   need(min_pixels >= 3, "min_pixels must be >= 3");
   need(own_region_bonus >= 0, "own_region_bonus must be >= 0");
@@ -53,6 +54,7 @@ void PlaneSegmenterOptions::Check() const {
   need(fine_min_valid_fraction > 0 && fine_min_valid_fraction <= 1, "fine_min_valid_fraction must be in (0, 1]");
   need(residual_min_pixels >= 0, "residual_min_pixels must be >= 0");
   need(residual_absorb_px >= 0, "residual_absorb_px must be >= 0");
+  need(residual_step_sigmas >= 0, "residual_step_sigmas must be >= 0");
   need(residual_max_normalised_rms > 0, "residual_max_normalised_rms must be > 0");
   need(residual_min_width_px >= 0, "residual_min_width_px must be >= 0");
   need(residual_max_planes >= 1 && residual_max_planes <= 16, "residual_max_planes must be in [1, 16]");
@@ -464,6 +466,7 @@ void PlaneSegmenter::run(const OrganizedCloud& cloud, const cv::Mat& color_bgr, 
   finePass(cloud, out);
   splitSteps(cloud, color_bgr, out);
   dissolveCreasePieces(cloud, out);
+  residual_first_ = int(seg_fit_.size());
   residualPass(cloud, out);
   out->merged_regions = int(seg_fit_.size());
   finalFit(out);

@@ -51,7 +51,9 @@
 //     which meet it at an angle, is dissolved into them.
 //  3d. Residual pass (plane_residual.cpp, residual_min_pixels): after 3c,
 //     the pixels still unclaimed (and those of candidates too small to
-//     keep) are grouped on 4 x 4 px blocks into pieces of continuous depth;
+//     keep) are grouped on 4 x 4 px blocks into pieces of continuous depth
+//     (no step over 3 % of the depth, nor a bend of the blocks' inverse
+//     depths, residual_step_sigmas, which shows a smaller step);
 //     each piece of at least residual_min_pixels is searched by RANSAC for
 //     up to residual_max_planes planes, each kept only when it takes that
 //     many pixels, its normal is fixed by them (fine_max_tilt_deg), they
@@ -151,6 +153,16 @@ struct PlaneSegmenterOptions {
   // merge_angle_deg and on each other's plane become one.
   bool merge_coplanar_segments = true;
   int merge_min_shared_cells = 2;
+  // ... and, unless 0, when their joint fit's mean weighted squared residual
+  // is at most this times the two fits' apart: the tests above widen with
+  // each plane's own uncertainty, large across a narrow strip (a table's
+  // apron, 9 px tall at 1.75 m, passed them with its leg's face, parallel
+  // and 35 mm behind; their ratio 4.8). Over 1000 7-Scenes and 181 ICL-NUIM
+  // frames no pair that passed the other tests had more than 3.75 and 2.76
+  // (real sensors' low-frequency distortion: a joint fit of a wall's two
+  // halves leaves more than each alone); at 2 a 7-Scenes unknown place was
+  // accepted (29 of 33 rejected, under its bar).
+  double merge_max_chi2_ratio = 4.0;
   int merge_gap_cells = 1;             // regions this many cells apart may merge (0: only touching)
   double pixel_distance_sigmas = 3.0;  // refinement: a pixel joins a plane within this * its sigma_n
   double pixel_distance_floor_m = 0.001;
@@ -229,15 +241,28 @@ struct PlaneSegmenterOptions {
   // fragment, 12 deg off, is now part of it); at 1200 a 1000-1200 px
   // segment is taken apart and the NEES is 6.
   int residual_absorb_px = 800;
+  // Pieces: 4 x 4 px blocks of free pixels join when their mean depths
+  // differ by under a step (3 % of the depth, or 4 sigma), and, unless 0,
+  // when the second difference of their inverse depths along the row or
+  // column is within this many standard errors: zero on any plane, it shows
+  // a step smaller than 3 % (a table's legs 35 mm behind its apron at 1.75 m,
+  // where 3 % is 52 mm), whose piece no one plane fits. On synthetic frames
+  // recall 91.8 -> 92.6 % (a table leg's face 20 px wide at 1.77 m), mean
+  // NEES 4.30 -> 4.26; on 7-Scenes frames 1 % more instructions.
+  double residual_step_sigmas = 5;
   int residual_max_planes = 3;
   // A residual plane also needs its pixels to scatter about it as the noise
   // does (RMS distance / sigma_n), which a plane through two surfaces (a
   // leg's two faces) does not, and a width (sqrt(12) x its smaller in-plane
-  // standard deviation, in pixels) with an inside: in a strip under ~12 px
-  // most pixels are edge pixels and the fit tilts towards the surface beside
-  // it (a door leaf's edge at 2 m, 10 px wide: 4 deg off, NEES 80).
+  // standard deviation, in pixels) with an inside: in a strip a few pixels
+  // wide most pixels are edge pixels, whose depths mix both sides, and the
+  // fit tilts towards the surface beside it. The normal is fitted without
+  // the edge pixels (plane_residual.cpp), which took this from 12 px (a door
+  // leaf's edge at 2 m, 10 px wide, was 4 deg off with NEES 80) to 8: a
+  // table's apron 9 px tall at 1.75 m, 0.7 deg off. (At 6 px one more
+  // segment lies over 10 deg off its plane.)
   double residual_max_normalised_rms = 1.1;
-  double residual_min_width_px = 12;
+  double residual_min_width_px = 8;
   // Crease pieces (plane_dissolve.cpp): a segment under crease_piece_max_px
   // pixels whose pixels are, to crease_piece_explained of them, within the
   // refinement's gate of neighbouring segments of at least that size whose
@@ -539,6 +564,7 @@ class PlaneSegmenter {
   std::vector<int> cell_order_;
   std::vector<int> queue_;
   int coarse_segment_count_ = 0;  // candidates from coarse regions (before the fine pass's)
+  int residual_first_ = 0;        // the residual pass's first candidate
   // splitSteps(): per 4 x 4 px block its single candidate (-1: none or
   // mixed), valid count, point sum, mean residual and its standard error,
   // and its part (-1 none); per coarse cell the moved pixels' sums.

@@ -23,6 +23,22 @@ using namespace facet::features;
 
 namespace {
 
+// The hand-built scenes' calibration: depth and colour share the default
+// intrinsics, depth in units of 0.2 mm.
+RgbdCalibration sceneCalibration() {
+  RgbdCalibration calib;
+  calib.depth = calib.color = PinholeIntrinsics{};
+  calib.depth_units_per_m = 5000;
+  return calib;
+}
+
+// The organised cloud of a scene's depth image under sceneCalibration().
+OrganizedCloud sceneCloud(const cv::Mat& depth) {
+  OrganizedCloud cloud;
+  BackProjector(sceneCalibration()).run(depth, &cloud);
+  return cloud;
+}
+
 // A wall 3.4 m away facing the camera with a door-frame jamb 10 px wide and
 // 2 cm proud of it: one pixel's noise there is 2 cm, so only the step split
 // (4 x 4 px block means) finds the jamb, and only with its other colour.
@@ -61,13 +77,9 @@ std::pair<int, int> jambSegment(const PlaneSegmentation& out) {
 }
 
 TEST(PlaneSegmenter, StepSplitFindsADoorFrameWithinOnePixelsNoiseOfItsWall) {
-  PinholeIntrinsics K;
-  RgbdCalibration calib;
-  calib.depth = calib.color = K;
-  calib.depth_units_per_m = 5000;
-  const JambScene scene = jambScene(K, calib.depth_units_per_m);
-  OrganizedCloud cloud;
-  BackProjector(calib).run(scene.depth, &cloud);
+  const PinholeIntrinsics K;
+  const JambScene scene = jambScene(K, sceneCalibration().depth_units_per_m);
+  const OrganizedCloud cloud = sceneCloud(scene.depth);
   PlaneSegmentation out;
   PlaneSegmenter seg(K);
   seg.run(cloud, scene.colour_two, &out);
@@ -137,13 +149,9 @@ BookcaseScene bookcaseScene(const PinholeIntrinsics& K, double units_per_m) {
 }
 
 TEST(PlaneSegmenter, IsolatedStepSplitTakesABookcaseBackOutOfItsWall) {
-  PinholeIntrinsics K;
-  RgbdCalibration calib;
-  calib.depth = calib.color = K;
-  calib.depth_units_per_m = 5000;
-  const BookcaseScene scene = bookcaseScene(K, calib.depth_units_per_m);
-  OrganizedCloud cloud;
-  BackProjector(calib).run(scene.depth, &cloud);
+  const PinholeIntrinsics K;
+  const BookcaseScene scene = bookcaseScene(K, sceneCalibration().depth_units_per_m);
+  const OrganizedCloud cloud = sceneCloud(scene.depth);
   // Of the back's pixels: the share in the wall's segment (the largest), and
   // the share in the segment holding most of them, with that segment.
   struct BackShares {
@@ -190,10 +198,8 @@ TEST(PlaneSegmenter, IsolatedStepSplitTakesABookcaseBackOutOfItsWall) {
 }
 
 TEST(PlaneSegmenter, DegenerateInputsGiveEmptyOrSensibleResults) {
-  PinholeIntrinsics K;
-  RgbdCalibration calib;
-  calib.depth = calib.color = K;
-  calib.depth_units_per_m = 5000;
+  const PinholeIntrinsics K;
+  const RgbdCalibration calib = sceneCalibration();
   const BackProjector bp(calib);
   PlaneSegmenter seg(K);
   OrganizedCloud cloud;

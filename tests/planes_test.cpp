@@ -292,9 +292,16 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
       const double rho_gt = gp.offset_m;
       normal_err_deg.push_back(std::acos(std::clamp(p.n_camera.dot(n_gt), -1.0, 1.0)) * 180 / M_PI);
       if (p.centroid_camera_m.z() <= 3.0) offset_err_m.push_back(std::abs(p.rho_m - rho_gt));
-      // (s1, s2, rho) error: the true normal in S_F, n_F ~ (s1, s2, 1).
+      // (s1, s2, rho) error: the true plane's coordinates in the segment's
+      // chart, the plane (n + s1 e1 + s2 e2) . p = rho in S_F, in which the
+      // fit is linear (its residual's Jacobian is (e1.p, e2.p, -1)): the true
+      // normal n_F = (s1, s2, 1) n_F.z, so its offset there is rho_gt /
+      // n_F.z. (rho_gt - rho mixes that chart with the unit normal's: at a
+      // tilt t it is off by rho (1 - cos t), 13 mm for 5 deg at 3 m, far
+      // over the error at the centroid a narrow surface's covariance
+      // claims; the figures before 2026-12-25 12:00 were scored so.)
       const Eigen::Vector3d n_F = p.R_camera_segment.transpose() * n_gt;
-      const Eigen::Vector3d e(n_F.x() / n_F.z(), n_F.y() / n_F.z(), rho_gt - p.rho_m);
+      const Eigen::Vector3d e(n_F.x() / n_F.z(), n_F.y() / n_F.z(), rho_gt / n_F.z() - p.rho_m);
       nees.push_back(e.dot(p.cov_s1_s2_rho.inverse() * e));
       if (std::getenv("FACET_PLANES_NEES"))
         std::printf("nees %8.1f px %6d z %.2f nrms %.2f  nerr %.3f deg sig %.3f  rho err %.1f mm sig %.2f  %s (place %d surface %d)\n",
@@ -391,9 +398,11 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   EXPECT_LE(percentile(normal_err_deg, 0.9), 3.0);
   EXPECT_LE(median(offset_err_m), 0.01);
   // Covariance: with the defaults the mean NEES is within the bar
-  // (4.28 for 3 DoF; TheDefaultsCalibrateTheMeanNees), the body slightly
-  // conservative (median 1.51 for an ideal 2.37; mean of the best 90 % 2.02).
-  // The mean was 4.37 before far blocks' step seeds went by their
+  // (3.19 for 3 DoF; TheDefaultsCalibrateTheMeanNees), the body slightly
+  // conservative (median 1.36 for an ideal 2.37; mean of the best 90 % 1.72).
+  // The figures in this file's comments up to 2026-12-25 were scored with
+  // the offset error rho_gt - rho (above), about a quarter higher: 4.25 then
+  // for 3.19 now. In that scoring the mean was 4.37 before far blocks' step seeds went by their
   // neighbourhood, 6.2 before the growth gate and the crease bonus became
   // defaults, 9.1 before the crease term, 9.4 before the isolated step split
   // and the crease pieces, 10.3 before the sandwich's CR3 correction, 11.6
@@ -481,21 +490,24 @@ TEST(PlaneSegmenter, TheCreaseTermWidensTheCovarianceOfCreaseStrips) {
 
 // The own-region bonus at creases (planes.crease_own_bonus, 0.5) keeps a
 // narrow strip's pixels from the wall beside it: without it the mean NEES on
-// the same frames is 5.0 instead of 4.3 (the wall strip at 3.7 m between a
-// window and a wall, fitted 5.6 deg off: NEES 106 -> 42). 2 does more (3.8)
-// but costs the recogniser three synthetic "both" queries (88.6 %) and two
-// 7-Scenes unknowns (28/33); 0.6 already costs one "both" query (README,
-// "Features").
+// the same frames is 3.27 instead of 3.19 (the wall strip at 3.7 m between a
+// window and a wall, fitted 5.6 deg off). In the offset scoring used until
+// 2026-12-25 (above) that was 5.0 against 4.3: most of what the bonus
+// seemed to do for the covariance was that scoring's error. 2 gives 3.14
+// but loses a plane (92.6 %) and costs the recogniser three synthetic
+// "both" queries (88.6 %) and two 7-Scenes unknowns (28/33); 0.6 already
+// costs one "both" query (README, "Features").
 TEST(PlaneSegmenter, TheCreaseOwnBonusKeepsStripsWhole) {
   PlaneSegmenterOptions without_bonus;
   without_bonus.crease_own_bonus = 0;
-  EXPECT_LT(defaultMeanNees(), 0.9 * meanNees(without_bonus));
+  EXPECT_LT(defaultMeanNees(), 0.99 * meanNees(without_bonus));
 }
 
 // The noise-scaled growth angle (planes.grow_angle_sigmas, 8) stops regions
 // growing round creases the 30 deg test lets through, such as a door open
-// 20 deg at 3.3 m (its NEES 60 -> 29): without it the mean
-// NEES on the same frames is 5.3 instead of 4.3, recall unchanged. (On
+// 20 deg at 3.3 m (its NEES 60 -> 29, scored as until 2026-12-25): without
+// it the mean NEES on the same frames is 3.87 instead of 3.19, recall
+// unchanged (5.3 and 4.3 in that scoring). (On
 // 7-Scenes frames 0-999 it alone makes 18 % more segments, on clutter, and
 // the split surfaces of extractor_test fall from 25 to 21, ICL-NUIM's from
 // 15 to 9; with the bonus 13 %, 20 and 12.)
@@ -507,10 +519,10 @@ TEST(PlaneSegmenter, TheGrowAngleGateKeepsCreasesApart) {
 
 // With the three (the growth gate, the crease bonus and the crease term, all
 // defaults) the mean NEES is within the bar, 0.7-1.5 times its 3
-// degrees of freedom: measured 4.28, recall 90.2 %. The margin is thin
-// (4.37 without the step smoothing below; without the bonus 5.0), and the
-// tail is still under-segmented planes -- a picture with its wall's border,
-// tables with their aprons.
+// degrees of freedom: measured 3.19 (3.22 without the step smoothing below,
+// 3.27 without the bonus, 3.87 without the gate, 4.82 without the crease
+// term), recall 93.4 %. The tail is still under-segmented planes -- a
+// picture with its wall's border, tables with their aprons.
 TEST(PlaneSegmenter, TheDefaultsCalibrateTheMeanNees) {
   EXPECT_GE(defaultMeanNees(), 0.7 * 3);
   EXPECT_LE(defaultMeanNees(), 1.5 * 3);
@@ -598,11 +610,12 @@ TEST(PlaneSegmenter, TheResidualPassFindsStripsNarrowerThan12Px) {
 // and its leg's face 35 mm behind it passed the merge tests, which widen
 // with each plane's own uncertainty; one plane through both leaves 4.8
 // times their residual apart. Measured on the same frames: recall 92.6 ->
-// 93.4 %, mean NEES 4.66 -> 4.25.
+// 93.4 %, mean NEES 3.33 -> 3.19 (4.66 -> 4.25 in the offset scoring used
+// until 2026-12-25, above).
 TEST(PlaneSegmenter, ParallelStripsAreNotMergedIntoOnePlane) {
   PlaneSegmenterOptions off;
   off.merge_max_chi2_ratio = 0;
-  EXPECT_LT(defaultMeanNees(), 0.95 * expectItFindsMore(off));
+  EXPECT_LT(defaultMeanNees(), 0.97 * expectItFindsMore(off));
 }
 
 // Crease pieces (planes.crease_piece_max_px, plane_dissolve.cpp): small

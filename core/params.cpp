@@ -57,6 +57,9 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"planes.residual_step_sigmas", 5, 0, 100, false,
        "Residual pass: neighbouring 4 px blocks whose inverse depths bend by more than this many std. errors "
        "are apart (a table's legs 35 mm behind its apron); 0 = off"},
+      {"planes.residual_min_width_px", 6, 0, 1000, false,
+       "Residual pass: a plane must span this many pixels across (narrower strips are mostly edge pixels, whose "
+       "depths mix both sides)"},
       {"planes.fine_max_tilt_deg", 3, 0, 90, false,
        "Fine pass: a region whose normal's standard error exceeds this is no segment (a strip of far wall fits any "
        "tilt); 0 = off"},
@@ -93,6 +96,9 @@ const std::vector<ParamSpec>& paramSpecs() {
        "At a crease a pixel stays with its cell's region unless the other plane is nearer by this many sigma^2 (0 = the nearest plane; 0.5 keeps narrow strips' pixels out of the wall beside them)"},
       {"planes.robust_cluster_sigmas", 3, 0, 100, false,
        "Final refit: cells whose mean is more than this many standard errors off the plane weigh less; 0 = off"},
+      {"planes.robust_min_spread_noise", 3, 0, 1000, false,
+       "Final refit: a segment whose width is within this many times one pixel's noise variance keeps its normal "
+       "(least squares turns a door leaf's edge 4 cm wide at 3 m across itself); 0 = off"},
       {"planes.disparity_sigma_px", 0.07, 0.001, 2, false,
        "Depth noise model: disparity sigma incl. 1/8 px quantisation (sigma_z = z^2 sigma_d / (f b))"},
       {"outline.extract_outlines", 1, 0, 1, true, "Compute boundary polygons and triangulated outlines of the segments"},

@@ -19,6 +19,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_DOUBLE_EQ(r.planes.pixel_distance_sigmas, d.planes.pixel_distance_sigmas);
   EXPECT_DOUBLE_EQ(r.planes.covariance_inflation, d.planes.covariance_inflation);
   EXPECT_DOUBLE_EQ(r.planes.robust_cluster_sigmas, d.planes.robust_cluster_sigmas);
+  EXPECT_DOUBLE_EQ(r.planes.robust_min_spread_noise, d.planes.robust_min_spread_noise);
   EXPECT_EQ(r.planes.fine_cell_size_px, d.planes.fine_cell_size_px);
   EXPECT_DOUBLE_EQ(r.planes.split_model_fraction, d.planes.split_model_fraction);
   EXPECT_DOUBLE_EQ(r.planes.see_through_m, d.planes.see_through_m);
@@ -35,6 +36,7 @@ TEST(FeatureParams, RegistryDefaultsEqualTheOptionDefaults) {
   EXPECT_EQ(r.planes.residual_min_pixels, d.planes.residual_min_pixels);
   EXPECT_EQ(r.planes.residual_absorb_px, d.planes.residual_absorb_px);
   EXPECT_DOUBLE_EQ(r.planes.residual_step_sigmas, d.planes.residual_step_sigmas);
+  EXPECT_DOUBLE_EQ(r.planes.residual_min_width_px, d.planes.residual_min_width_px);
   EXPECT_DOUBLE_EQ(r.planes.noise.disparity_sigma_px, d.planes.noise.disparity_sigma_px);
   EXPECT_EQ(r.outlines, d.outlines);
   EXPECT_DOUBLE_EQ(r.outline.simplify_px, d.outline.simplify_px);

@@ -444,7 +444,7 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
 // FACET_PLANES_SET's variants are scored against them too.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   // The defaults, or FACET_PLANES_SET's values (options_from_env.h).
-  scoreAgainstGroundTruth(test::featureOptionsFromEnv().planes, 0.93, 0.95);
+  scoreAgainstGroundTruth(test::featureOptionsFromEnv().planes, 0.94, 0.95);
 }
 
 // The mean NEES of a scoring with these options (same bounds as the
@@ -603,6 +603,28 @@ TEST(PlaneSegmenter, TheResidualPassPartsPiecesAtSmallSteps) {
 TEST(PlaneSegmenter, TheResidualPassFindsStripsNarrowerThan12Px) {
   PlaneSegmenterOptions off;
   off.residual_min_width_px = 12;
+  expectItFindsMore(off);
+}
+
+// Strips 6-8 px wide (residual_min_width_px = 6, with the robust refit
+// keeping the normal of a strip whose width is within the noise, below): a
+// door leaf's edge 4 cm wide at 3.1 m (6.4 px), 5 deg off. Measured on the
+// same frames: recall 93.4 -> 94.3 %, mean NEES 3.19 -> 3.18.
+TEST(PlaneSegmenter, TheResidualPassFindsStripsNarrowerThan8Px) {
+  PlaneSegmenterOptions off;
+  off.residual_min_width_px = 8;
+  expectItFindsMore(off);
+}
+
+// The robust refit keeps the normal of a segment whose width is within the
+// depth noise (planes.robust_min_spread_noise = 3): least squares cannot
+// tell that width from the noise, and turned that door edge 80 deg, across
+// itself (the refit's middle spread 3.4e-4 m^2 against one pixel's noise
+// variance 3.0e-4). Without it the edge is a segment off its plane, not a
+// detection: recall 94.3 -> 93.4 %, 13 segments off their plane, not 12.
+TEST(PlaneSegmenter, TheRobustRefitKeepsTheNormalOfStripsWithinTheNoise) {
+  PlaneSegmenterOptions off;
+  off.robust_min_spread_noise = 0;
   expectItFindsMore(off);
 }
 

@@ -23,6 +23,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.residual_min_pixels = p.getInt("planes.residual_min_pixels");
   o.planes.residual_absorb_px = p.getInt("planes.residual_absorb_px");
   o.planes.residual_step_sigmas = p.get("planes.residual_step_sigmas");
+  o.planes.residual_min_width_px = p.get("planes.residual_min_width_px");
   o.planes.split_model_fraction = p.get("planes.split_model_fraction");
   o.planes.see_through_m = p.get("planes.see_through_m");
   o.planes.step_seed_sigmas = p.get("planes.step_seed_sigmas");
@@ -38,6 +39,7 @@ FeatureExtractorOptions featureOptionsFromParams(const ParamSet& p) {
   o.planes.normalised_assignment = p.getInt("planes.normalised_assignment") != 0;
   o.planes.covariance_inflation = p.get("planes.covariance_inflation");
   o.planes.robust_cluster_sigmas = p.get("planes.robust_cluster_sigmas");
+  o.planes.robust_min_spread_noise = p.get("planes.robust_min_spread_noise");
   o.planes.crease_covariance = p.get("planes.crease_covariance");
   o.planes.crease_own_bonus = p.get("planes.crease_own_bonus");
   o.planes.noise.disparity_sigma_px = p.get("planes.disparity_sigma_px");

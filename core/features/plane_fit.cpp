@@ -358,7 +358,16 @@ void PlaneSegmenter::robustRefit(PlaneSegmentation* out) {
     for (int s = 0; s < kept; ++s) {
       const Eigen::Matrix4d& M = seg_robust_[size_t(s)];
       if (!seg_outlying_[size_t(s)] || !(M(3, 3) > 0) || isStepCandidate(seg_origin_[size_t(s)])) continue;
-      planeFromMoments(M, false, nullptr, &out->segments[size_t(s)], &seg_info_[size_t(s)]);
+      PlaneSegment& seg = out->segments[size_t(s)];
+      const Eigen::Vector3d n_before = seg.n_camera;
+      bool keep_normal = false;
+      if (opt_.robust_min_spread_noise > 0) {
+        const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+        es.computeDirect(M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose(), Eigen::EigenvaluesOnly);
+        keep_normal = es.eigenvalues()(1) < opt_.robust_min_spread_noise * noise_.varianceAlong(mu, n_before);
+      }
+      planeFromMoments(M, false, nullptr, &seg, &seg_info_[size_t(s)], keep_normal ? &n_before : nullptr);
     }
   }
 }

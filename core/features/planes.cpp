@@ -57,6 +57,7 @@ void PlaneSegmenterOptions::Check() const {
   need(residual_step_sigmas >= 0, "residual_step_sigmas must be >= 0");
   need(residual_max_normalised_rms > 0, "residual_max_normalised_rms must be > 0");
   need(residual_min_width_px >= 0, "residual_min_width_px must be >= 0");
+  need(robust_min_spread_noise >= 0, "robust_min_spread_noise must be >= 0");
   need(residual_max_planes >= 1 && residual_max_planes <= 16, "residual_max_planes must be in [1, 16]");
   need(fine_max_tilt_deg >= 0 && fine_max_tilt_deg <= 90, "fine_max_tilt_deg must be in [0, 90]");
   need(step_seed_sigmas >= 0 && step_grow_sigmas > 0 && (step_seed_sigmas == 0 || step_grow_sigmas <= step_seed_sigmas) &&

@@ -259,10 +259,12 @@ struct PlaneSegmenterOptions {
   // fit tilts towards the surface beside it. The normal is fitted without
   // the edge pixels (plane_residual.cpp), which took this from 12 px (a door
   // leaf's edge at 2 m, 10 px wide, was 4 deg off with NEES 80) to 8: a
-  // table's apron 9 px tall at 1.75 m, 0.7 deg off. (At 6 px one more
-  // segment lies over 10 deg off its plane.)
+  // table's apron 9 px tall at 1.75 m, 0.7 deg off; and, since the robust
+  // refit keeps the normal of a strip whose width is within the noise
+  // (robust_min_spread_noise below), to 6: a door leaf's edge 6.4 px wide at
+  // 3.1 m, 5 deg off. (Narrower than that the tilt test refuses them.)
   double residual_max_normalised_rms = 1.1;
-  double residual_min_width_px = 8;
+  double residual_min_width_px = 6;
   // Crease pieces (plane_dissolve.cpp): a segment under crease_piece_max_px
   // pixels whose pixels are, to crease_piece_explained of them, within the
   // refinement's gate of neighbouring segments of at least that size whose
@@ -354,6 +356,14 @@ struct PlaneSegmenterOptions {
   // many of its standard errors off the plane is down-weighted (slivers of
   // neighbouring surfaces; see robustRefit() in plane_fit.cpp). 0: off.
   double robust_cluster_sigmas = 3.0;
+  // That refit is a plain least-squares one, which cannot tell a strip's
+  // width from its depth noise when the two are alike: a door leaf's edge 4
+  // cm wide at 3.1 m (1 px of noise there is 1.7 cm along its normal) came
+  // out 80 deg off, across the strip. When the refit's middle spread (its
+  // second-smallest eigenvalue) is under this many times one pixel's noise
+  // variance along the normal, the segment keeps its normal and refits its
+  // offset only. 0: off.
+  double robust_min_spread_noise = 3.0;
   DepthNoiseOptions noise;
   void Check() const;  // throws std::invalid_argument
 };

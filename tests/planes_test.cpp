@@ -427,21 +427,23 @@ void scoreAgainstGroundTruth(const PlaneSegmenterOptions& options, double min_re
   if (recall_share) *recall_share = double(detected) / std::max(gt_total, 1);
 }
 
-// The bar is 95 %. Measured over 13 places with the defaults: 91.8 %
-// overall and within 3 m (89.3 and 85.7 % without the residual pass, 90.2
-// and 87.8 % without its absorbing fragments); with the fine pass
+// The bar is 95 %. Measured over 13 places with the defaults: 94.3 %
+// (115 of 122), 95.9 % within 3 m and 93.2 % beyond; with the fine pass
 // (planes.fine_cell_size_px = 8, off by default: it costs ~1 ms per 7-Scenes
-// frame and splits more real surfaces) 93.4 % and 95.9 %. The step split (plane_step.cpp) finds the door
-// frames 2 cm proud of their walls at 3.2-3.4 m (+2), and of isolated parts
-// (plane_step_isolated.cpp) the bookcase backs 2 cm off their wall at 3.5 m
-// between their shelves at the image border (+2). The misses left: door
-// leaves and their edges seen edge-on or narrower than a cell (4), shelf
-// boards and cabinet sides with under 2000 valid pixels (3), a door open
-// 20 deg grown into its wall at 3.3 m, a shelf side at 3.1 m; without the
-// fine pass none else (the residual pass finds two legs' faces, a table's
-// apron, a sofa side and a door frame 2 cm proud of its wall at 2.4 m). The
-// bounds hold what is achieved (114 and 47 planes), so a regression shows;
-// FACET_PLANES_SET's variants are scored against them too.
+// frame and splits more real surfaces) the same. The step split
+// (plane_step.cpp) finds the door frames 2 cm proud of their walls at
+// 3.2-3.4 m (+2), and of isolated parts (plane_step_isolated.cpp) the
+// bookcase backs 2 cm off their wall at 3.5 m between their shelves at the
+// image border (+2); the residual pass (plane_residual.cpp) two legs' faces,
+// a table's apron, a sofa side, a door frame 2 cm proud of its wall at 2.4 m
+// and a door leaf's edge 6 px wide at 3.1 m. The misses left (7): door
+// leaves and their edges seen edge-on, whose residual pieces mix the edge
+// with the leaf beside it (3: a plane through both scatters 1.3-1.7 sigma,
+// or lies 43 deg off), shelf boards and a cabinet side with under 2000
+// valid pixels (3), and a wall strip at 3.3 m beside a door open 20 deg
+// that took 2470 of its 5881 pixels. The bounds hold what is achieved (115
+// and 47 planes), so a regression shows; FACET_PLANES_SET's variants are
+// scored against them too.
 TEST(PlaneSegmenter, FindsTheGroundTruthPlanesOfSyntheticFrames) {
   // The defaults, or FACET_PLANES_SET's values (options_from_env.h).
   scoreAgainstGroundTruth(test::featureOptionsFromEnv().planes, 0.94, 0.95);

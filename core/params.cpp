@@ -97,8 +97,8 @@ const std::vector<ParamSpec>& paramSpecs() {
       {"planes.robust_cluster_sigmas", 3, 0, 100, false,
        "Final refit: cells whose mean is more than this many standard errors off the plane weigh less; 0 = off"},
       {"planes.robust_min_spread_noise", 3, 0, 1000, false,
-       "Final refit: a segment whose width is within this many times one pixel's noise variance keeps its normal "
-       "(least squares turns a door leaf's edge 4 cm wide at 3 m across itself); 0 = off"},
+       "Final refit: a segment whose spread across (variance, m^2) is under this many times one pixel's depth noise "
+       "variance keeps its normal (least squares turns a door leaf's edge 4 cm wide at 3 m across itself); 0 = off"},
       {"planes.disparity_sigma_px", 0.07, 0.001, 2, false,
        "Depth noise model: disparity sigma incl. 1/8 px quantisation (sigma_z = z^2 sigma_d / (f b))"},
       {"outline.extract_outlines", 1, 0, 1, true, "Compute boundary polygons and triangulated outlines of the segments"},

@@ -26,6 +26,13 @@ Eigen::Matrix<double, 3, 4> residualJacobian(const Eigen::Vector3d& e1, const Ei
   return A;
 }
 
+// The weighted mean of the points whose moments are M = [sum w p p^T,
+// sum w p; sum w p^T, sum w], and their covariance about it.
+Eigen::Matrix3d momentCovariance(const Eigen::Matrix4d& M, Eigen::Vector3d* mean) {
+  *mean = M.topRightCorner<3, 1>() / M(3, 3);
+  return M.topLeftCorner<3, 3>() / M(3, 3) - *mean * mean->transpose();
+}
+
 // Weighted PCA: the plane minimising sum_i w_i (n . p_i - rho)^2, from the
 // moments M = [sum w p p^T, sum w p; sum w p^T, sum w], into seg's normal
 // (towards the camera), offset and frame S_F (x along the largest spread),
@@ -36,8 +43,8 @@ Eigen::Matrix<double, 3, 4> residualJacobian(const Eigen::Vector3d& e1, const Ei
 // fixed: the normal to use (the plane only takes its offset from M).
 bool planeFromMoments(const Eigen::Matrix4d& M, bool accurate, const Eigen::Vector3d* fallback, PlaneSegment* seg,
                       Eigen::Matrix3d* info, const Eigen::Vector3d* fixed = nullptr) {
-  const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
-  const Eigen::Matrix3d C = M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose();
+  Eigen::Vector3d mu;
+  const Eigen::Matrix3d C = momentCovariance(M, &mu);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   if (accurate)
     es.compute(C);
@@ -240,9 +247,8 @@ bool PlaneSegmenter::mergeCoplanar(PlaneSegmentation* out) {
     if (max_ratio <= 0) return true;
     const Weighted &wa = seg_weighted_[size_t(a)], &wb = seg_weighted_[size_t(b)];
     const Eigen::Matrix4d M = momentMatrix(wa.wpp, wa.wp, wa.w) + momentMatrix(wb.wpp, wb.wp, wb.w);
-    const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
-    const Eigen::Matrix3d C = M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C, Eigen::EigenvaluesOnly);
+    Eigen::Vector3d mu;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(momentCovariance(M, &mu), Eigen::EigenvaluesOnly);
     const double count = double(wa.count) + double(wb.count);
     const double joint = M(3, 3) * std::max(es.eigenvalues()(0), 0.0) / count;
     const double apart = (pa.normalised_rms * pa.normalised_rms * wa.count +
@@ -362,9 +368,9 @@ void PlaneSegmenter::robustRefit(PlaneSegmentation* out) {
       const Eigen::Vector3d n_before = seg.n_camera;
       bool keep_normal = false;
       if (opt_.robust_min_spread_noise > 0) {
-        const Eigen::Vector3d mu = M.topRightCorner<3, 1>() / M(3, 3);
+        Eigen::Vector3d mu;
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-        es.computeDirect(M.topLeftCorner<3, 3>() / M(3, 3) - mu * mu.transpose(), Eigen::EigenvaluesOnly);
+        es.computeDirect(momentCovariance(M, &mu), Eigen::EigenvaluesOnly);
         keep_normal = es.eigenvalues()(1) < opt_.robust_min_spread_noise * noise_.varianceAlong(mu, n_before);
       }
       planeFromMoments(M, false, nullptr, &seg, &seg_info_[size_t(s)], keep_normal ? &n_before : nullptr);

@@ -248,7 +248,8 @@ struct PlaneSegmenterOptions {
   // a step smaller than 3 % (a table's legs 35 mm behind its apron at 1.75 m,
   // where 3 % is 52 mm), whose piece no one plane fits. On synthetic frames
   // recall 91.8 -> 92.6 % (a table leg's face 20 px wide at 1.77 m), mean
-  // NEES 4.30 -> 4.26; on 7-Scenes frames 1 % more instructions.
+  // NEES 4.30 -> 4.26 (scored as until 2026-12-25, tests/planes_test.cpp);
+  // on 7-Scenes frames 1 % more instructions.
   double residual_step_sigmas = 5;
   int residual_max_planes = 3;
   // A residual plane also needs its pixels to scatter about it as the noise

@@ -95,7 +95,7 @@ bool keepOwn(const PixelGate& gate, int i, float bonus, float k2, float floor2, 
 
 }  // namespace
 
-void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
+__attribute__((target_clones("avx2", "default"))) void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
   // Root regions -> candidate segments.
   region_segment_.assign(region_parent_.size(), -1);
   seg_fit_.clear();

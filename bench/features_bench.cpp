@@ -177,6 +177,45 @@ void BM_RgbdPlane_7Scenes(benchmark::State& state) {
 }
 BENCHMARK(BM_RgbdPlane_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
+// Facet and RgbdPlane alternating frame by frame, so both see the same load:
+// this machine's speed drifts by 20-50 % within a minute, which the separate
+// runs above put into their ratio. Counters: each one's median, and the
+// median of the per-frame ratios RgbdPlane / Facet (the steadiest figure).
+void BM_PlanesInterleaved_7Scenes(benchmark::State& state) {
+  const Clouds& c = sevenScenes();
+  if (c.clouds.empty()) {
+    state.SkipWithError("no frames");
+    return;
+  }
+  std::vector<cv::Mat> points;
+  for (const OrganizedCloud& cl : c.clouds)
+    points.push_back(cv::Mat(cl.height, cl.width, CV_32FC3, const_cast<float*>(cl.xyz_m.data())).clone());
+  cv::rgbd::RgbdPlane plane(cv::rgbd::RgbdPlane::RGBD_PLANE_METHOD_DEFAULT);
+  plane.setMinSize(500);
+  cv::Mat mask, coefficients;
+  features::PlaneSegmenter seg(c.K, features::PlaneSegmenterOptions{});
+  features::PlaneSegmentation out;
+  std::vector<double> facet_ms, peer_ms, ratio;
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % c.clouds.size();
+    const auto t0 = std::chrono::steady_clock::now();
+    plane(points[k], mask, coefficients);
+    const auto t1 = std::chrono::steady_clock::now();
+    seg.run(c.clouds[k], c.colours[k], &out);
+    const auto t2 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(out.labels.data);
+    peer_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    facet_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+    ratio.push_back(peer_ms.back() / std::max(facet_ms.back(), 1e-9));
+  }
+  state.counters["facet_median_ms"] = median(facet_ms);
+  state.counters["rgbd_median_ms"] = median(peer_ms);
+  state.counters["ratio_to_facet"] = median(ratio);
+  state.SetLabel(c.source);
+}
+BENCHMARK(BM_PlanesInterleaved_7Scenes)->Unit(benchmark::kMillisecond)->MinTime(4.0);
+
 // Plane segmentations of every frame, computed once (not timed by the line
 // benchmarks).
 const std::vector<features::PlaneSegmentation>& planesOf(const Clouds& c) {

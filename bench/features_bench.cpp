@@ -150,17 +150,25 @@ BENCHMARK(BM_PlaneSegmenter_Synthetic)->Unit(benchmark::kMillisecond)->MinTime(2
 
 // The peer: OpenCV's RgbdPlane (Holz et al. style block growing) with its
 // defaults except a 500-point minimum like ours. Input is CV_32FC3 points.
+struct RgbdPeer {
+  std::vector<cv::Mat> points;
+  cv::rgbd::RgbdPlane plane{cv::rgbd::RgbdPlane::RGBD_PLANE_METHOD_DEFAULT};
+  explicit RgbdPeer(const Clouds& c) {
+    for (const OrganizedCloud& cl : c.clouds)
+      points.push_back(cv::Mat(cl.height, cl.width, CV_32FC3, const_cast<float*>(cl.xyz_m.data())).clone());
+    plane.setMinSize(500);
+  }
+};
+
 void BM_RgbdPlane_7Scenes(benchmark::State& state) {
   const Clouds& c = sevenScenes();
   if (c.clouds.empty()) {
     state.SkipWithError("no frames");
     return;
   }
-  std::vector<cv::Mat> points;
-  for (const OrganizedCloud& cl : c.clouds)
-    points.push_back(cv::Mat(cl.height, cl.width, CV_32FC3, const_cast<float*>(cl.xyz_m.data())).clone());
-  cv::rgbd::RgbdPlane plane(cv::rgbd::RgbdPlane::RGBD_PLANE_METHOD_DEFAULT);
-  plane.setMinSize(500);
+  RgbdPeer peer(c);
+  std::vector<cv::Mat>& points = peer.points;
+  cv::rgbd::RgbdPlane& plane = peer.plane;
   cv::Mat mask, coefficients;
   std::vector<double> ms;
   size_t i = 0, segments = 0;
@@ -187,11 +195,7 @@ void BM_PlanesInterleaved_7Scenes(benchmark::State& state) {
     state.SkipWithError("no frames");
     return;
   }
-  std::vector<cv::Mat> points;
-  for (const OrganizedCloud& cl : c.clouds)
-    points.push_back(cv::Mat(cl.height, cl.width, CV_32FC3, const_cast<float*>(cl.xyz_m.data())).clone());
-  cv::rgbd::RgbdPlane plane(cv::rgbd::RgbdPlane::RGBD_PLANE_METHOD_DEFAULT);
-  plane.setMinSize(500);
+  RgbdPeer peer(c);
   cv::Mat mask, coefficients;
   features::PlaneSegmenter seg(c.K, features::PlaneSegmenterOptions{});
   features::PlaneSegmentation out;
@@ -200,7 +204,7 @@ void BM_PlanesInterleaved_7Scenes(benchmark::State& state) {
   for (auto _ : state) {
     const size_t k = i++ % c.clouds.size();
     const auto t0 = std::chrono::steady_clock::now();
-    plane(points[k], mask, coefficients);
+    peer.plane(peer.points[k], mask, coefficients);
     const auto t1 = std::chrono::steady_clock::now();
     seg.run(c.clouds[k], c.colours[k], &out);
     const auto t2 = std::chrono::steady_clock::now();

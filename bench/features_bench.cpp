@@ -167,14 +167,12 @@ void BM_RgbdPlane_7Scenes(benchmark::State& state) {
     return;
   }
   RgbdPeer peer(c);
-  std::vector<cv::Mat>& points = peer.points;
-  cv::rgbd::RgbdPlane& plane = peer.plane;
   cv::Mat mask, coefficients;
   std::vector<double> ms;
   size_t i = 0, segments = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    plane(points[i++ % points.size()], mask, coefficients);
+    peer.plane(peer.points[i++ % peer.points.size()], mask, coefficients);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     segments += size_t(coefficients.rows);
   }

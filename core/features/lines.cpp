@@ -6,6 +6,7 @@
 // only when the image size changes or a frame has more of something than
 // every frame before.
 #include "core/features/lines.h"
+#include "core/features/simd_clones.h"
 
 #include <algorithm>
 #include <cmath>
@@ -123,42 +124,9 @@ Eigen::Vector2d LineExtractor::project(const Eigen::Vector3d& p) const {
   return Eigen::Vector2d(Kw_.fx * p.x() / p.z() + Kw_.cx, Kw_.fy * p.y() / p.z() + Kw_.cy);
 }
 
-void LineExtractor::run(const OrganizedCloud& cloud, const PlaneSegmentation& planes, const cv::Mat& gray,
-                        LineSet* out) {
-  out->lines.clear();
-  out->edge_pixels = out->chains = out->boundary_pairs = out->colour_edge_pixels = out->candidates = 0;
-  const int W = cloud.width, H = cloud.height;
-  if (W <= 0 || H <= 0 || cloud.xyz_m.size() < size_t(W) * size_t(H) * 3) return;
-  if (W != width_ || H != height_) resize(W, H);
-  // Depth only, contiguous: 0 marks invalid (NaN, non-positive or absurd).
-  // (x and y are only read where they are checked.)
-  const size_t n = size_t(W) * size_t(H);
-  const float* xyz = cloud.xyz_m.data();
-  for (size_t i = 0; i < n; ++i) {
-    const float z = xyz[3 * i + 2];
-    z_[i] = z > 0 && z < 1e4f ? z : 0.f;
-  }
-  const cv::Mat& L = planes.labels;
-  const bool use_labels =
-      L.type() == CV_32SC1 && L.rows == H && L.cols == W && L.isContinuous() && !planes.segments.empty();
-  findOccludingEdges(planes, use_labels, out);
-  traceChains();
-  out->chains = int(chain_begin_.size()) - 1;
-  splitChains(opt_.min_length_px);
-  for (const Piece& piece : pieces_) fitOccluding(piece, planes, use_labels, out);
-  if (use_labels) findIntersections(cloud, planes, out);
-  if (opt_.colour_edges && gray.type() == CV_8UC1 && gray.rows == H && gray.cols == W)
-    findColourEdges(gray, planes, use_labels, out);
-  out->candidates = int(out->lines.size());
-  std::sort(out->lines.begin(), out->lines.end(),
-            [](const LineSegment3D& a, const LineSegment3D& b) { return a.length_m > b.length_m; });
-  if (int(out->lines.size()) > opt_.max_lines) out->lines.resize(size_t(opt_.max_lines));
-}
-
-// (Built for AVX2 and the baseline, chosen at load: its candidate scan is
-// vectorised, 24 % fewer instructions with AVX2.)
-__attribute__((target_clones("avx2", "default"))) void LineExtractor::findOccludingEdges(const PlaneSegmentation& planes, bool use_labels,
-                                                                                    LineSet* out) {
+// (Its candidate scan vectorises: 24 % fewer instructions with AVX2.)
+FACET_SIMD_CLONES void LineExtractor::findOccludingEdges(const PlaneSegmentation& planes, bool use_labels,
+                                                         LineSet* out) {
   const int W = width_, H = height_;
   const int32_t* lab = use_labels ? planes.labels.ptr<int32_t>(0) : nullptr;
   // Step test z_far - z_near > max(frac z_near, k sigma_d / (f b) z_near z_far)
@@ -240,6 +208,38 @@ __attribute__((target_clones("avx2", "default"))) void LineExtractor::findOcclud
     }
   }
   out->edge_pixels = edges;
+}
+
+void LineExtractor::run(const OrganizedCloud& cloud, const PlaneSegmentation& planes, const cv::Mat& gray,
+                        LineSet* out) {
+  out->lines.clear();
+  out->edge_pixels = out->chains = out->boundary_pairs = out->colour_edge_pixels = out->candidates = 0;
+  const int W = cloud.width, H = cloud.height;
+  if (W <= 0 || H <= 0 || cloud.xyz_m.size() < size_t(W) * size_t(H) * 3) return;
+  if (W != width_ || H != height_) resize(W, H);
+  // Depth only, contiguous: 0 marks invalid (NaN, non-positive or absurd).
+  // (x and y are only read where they are checked.)
+  const size_t n = size_t(W) * size_t(H);
+  const float* xyz = cloud.xyz_m.data();
+  for (size_t i = 0; i < n; ++i) {
+    const float z = xyz[3 * i + 2];
+    z_[i] = z > 0 && z < 1e4f ? z : 0.f;
+  }
+  const cv::Mat& L = planes.labels;
+  const bool use_labels =
+      L.type() == CV_32SC1 && L.rows == H && L.cols == W && L.isContinuous() && !planes.segments.empty();
+  findOccludingEdges(planes, use_labels, out);
+  traceChains();
+  out->chains = int(chain_begin_.size()) - 1;
+  splitChains(opt_.min_length_px);
+  for (const Piece& piece : pieces_) fitOccluding(piece, planes, use_labels, out);
+  if (use_labels) findIntersections(cloud, planes, out);
+  if (opt_.colour_edges && gray.type() == CV_8UC1 && gray.rows == H && gray.cols == W)
+    findColourEdges(gray, planes, use_labels, out);
+  out->candidates = int(out->lines.size());
+  std::sort(out->lines.begin(), out->lines.end(),
+            [](const LineSegment3D& a, const LineSegment3D& b) { return a.length_m > b.length_m; });
+  if (int(out->lines.size()) > opt_.max_lines) out->lines.resize(size_t(opt_.max_lines));
 }
 
 // Follows unvisited mask pixels from `start`, always taking the neighbour

@@ -5,6 +5,7 @@
 #include "core/features/planes.h"
 
 #include "core/features/planes_internal.h"
+#include "core/features/simd_clones.h"
 
 #include <algorithm>
 #include <cmath>
@@ -95,11 +96,9 @@ bool keepOwn(const PixelGate& gate, int i, float bonus, float k2, float floor2, 
 
 }  // namespace
 
-// Built for AVX2 and for plain x86-64, the loader choosing (target_clones):
-// the gate runs 16 pixels as two 8-float vectors instead of four (30 % fewer
-// instructions). No FMA, so both give the same labels.
-__attribute__((target_clones("avx2", "default"))) void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud,
-                                                                                   PlaneSegmentation* out) {
+// (The gate runs 16 pixels as two 8-float vectors instead of four with AVX2:
+// 30 % fewer instructions.)
+FACET_SIMD_CLONES void PlaneSegmenter::refinePixels(const OrganizedCloud& cloud, PlaneSegmentation* out) {
   // Root regions -> candidate segments.
   region_segment_.assign(region_parent_.size(), -1);
   seg_fit_.clear();

@@ -12,6 +12,7 @@
 
 #include "core/features/planes.h"
 #include "core/features/planes_internal.h"
+#include "core/features/simd_clones.h"
 
 namespace facet::features {
 
@@ -51,8 +52,8 @@ void PlaneSegmenter::startFreeCounts() {
   residual_zsum_.assign(residual_count_.size(), 0.f);
 }
 
-// (Built for AVX2 and the baseline, chosen at load: 8 % fewer instructions.)
-__attribute__((target_clones("avx2", "default"))) void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation* out) {
+// (8 % fewer instructions with AVX2.)
+FACET_SIMD_CLONES void PlaneSegmenter::residualPass(const OrganizedCloud& cloud, PlaneSegmentation* out) {
   const int min_px = opt_.residual_min_pixels;
   if (min_px <= 0) return;
   const int W = width_;

@@ -4,6 +4,7 @@
 #include "core/features/planes.h"
 
 #include "core/features/planes_internal.h"
+#include "core/features/simd_clones.h"
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
@@ -224,7 +225,7 @@ void PlaneSegmenter::computeCellColours(const cv::Mat& color_bgr) {
 // registers): the pixel loop then has no branch and no dependency from one
 // pixel to the next (the scalar sums were 17 % of the segmenter's
 // instructions).
-__attribute__((target_clones("avx2", "default"))) void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
+FACET_SIMD_CLONES void PlaneSegmenter::computeCells(const OrganizedCloud& cloud) {
   typedef double V4 __attribute__((vector_size(32)));  // GCC / Clang vector extension
   const int C = opt_.cell_size_px;
   const double min_valid = opt_.min_cell_valid_fraction * C * C;
@@ -232,6 +233,9 @@ __attribute__((target_clones("avx2", "default"))) void PlaneSegmenter::computeCe
   for (int cy = 0; cy < coarse_.ny; ++cy)
     for (int cx = 0; cx < coarse_.nx; ++cx) {
       V4 m[10] = {zero, zero, zero, zero, zero, zero, zero, zero, zero, zero};  // n, x y z, xx xy xz yy yz zz
+      const size_t c = size_t(cy) * coarse_.nx + cx;
+      Sums& s = coarse_.sums[c];
+      s = Sums{};  // the pixels past a row's last multiple of 4; the lanes are added at the end
       for (int v = cy * C; v < (cy + 1) * C; ++v) {
         const float* p = cloud.at(cx * C, v);
         int i = 0;
@@ -245,18 +249,13 @@ __attribute__((target_clones("avx2", "default"))) void PlaneSegmenter::computeCe
           m[0] += ok ? one : zero, m[1] += x, m[2] += y, m[3] += zv;
           m[4] += x * x, m[5] += x * y, m[6] += x * zv, m[7] += y * y, m[8] += y * zv, m[9] += zv * zv;
         }
-        for (; i < C; ++i) {  // (cell sizes not a multiple of 4)
-          const float* q = p + 3 * i;
-          if (q[2] != q[2]) continue;
-          const double x = q[0], y = q[1], z = q[2];
-          m[0][0] += 1, m[1][0] += x, m[2][0] += y, m[3][0] += z;
-          m[4][0] += x * x, m[5][0] += x * y, m[6][0] += x * z, m[7][0] += y * y, m[8][0] += y * z, m[9][0] += z * z;
-        }
+        for (; i < C; ++i)
+          if (p[3 * i + 2] == p[3 * i + 2]) s.add(p + 3 * i);
       }
-      const size_t c = size_t(cy) * coarse_.nx + cx;
-      Sums& s = coarse_.sums[c];
-      double* out[10] = {&s.n, &s.s[0], &s.s[1], &s.s[2], &s.ss[0], &s.ss[1], &s.ss[2], &s.ss[3], &s.ss[4], &s.ss[5]};
-      for (int k = 0; k < 10; ++k) *out[k] = (m[k][0] + m[k][1]) + (m[k][2] + m[k][3]);
+      auto sum = [](const V4& a) { return (a[0] + a[1]) + (a[2] + a[3]); };
+      s.n += sum(m[0]);
+      for (int k = 0; k < 3; ++k) s.s[k] += sum(m[1 + k]);
+      for (int k = 0; k < 6; ++k) s.ss[k] += sum(m[4 + k]);
       coarse_.region[c] = -1;
       coarse_.planar[c] = 0;
       if (s.n >= min_valid) fitCell(coarse_, c);
